@@ -1,0 +1,21 @@
+# The two commands a newcomer needs: `make demo` and `make test`.
+# Both bootstrap the machine first (see scripts/bootstrap.sh).
+.PHONY: demo test bench bootstrap clean
+
+VENV := .venv
+BTUF := $(VENV)/bin/btuf
+
+bootstrap:
+	@scripts/bootstrap.sh
+
+demo: bootstrap
+	$(BTUF) demo
+
+test: bootstrap
+	$(VENV)/bin/python -m pytest
+
+bench: bootstrap
+	$(VENV)/bin/python tests/benchmarks/bench_core.py
+
+clean:
+	rm -rf $(VENV) out .pytest_cache .hypothesis

@@ -1,0 +1,83 @@
+"""One root error type for the core, with categories below it.
+
+Every message is written for the operator — a caregiver, not a programmer —
+and names the step, skill or file it is about. Errors carry the data a caller
+needs to repair the situation (candidates for an ambiguous name, suggestions
+for an unknown skill), so the dialogue can ask a question instead of failing.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "BTUFError",
+    "EditError",
+    "NoSuchTarget",
+    "AmbiguousTarget",
+    "WrongSkillKind",
+    "UnknownSkill",
+    "InvalidTree",
+    "TreeFileError",
+    "HistoryError",
+    "StoreError",
+    "RunError",
+]
+
+
+class BTUFError(Exception):
+    """Root of every error the BTUF core raises on purpose."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(message)
+        self.message = message
+
+    def __str__(self) -> str:
+        return self.message
+
+
+class EditError(BTUFError):
+    """An edit could not be applied; the tree is unchanged."""
+
+
+class NoSuchTarget(EditError):
+    """The edit names a step, condition or alternative that does not exist."""
+
+
+class AmbiguousTarget(EditError):
+    """A name matches several places; `candidates` are their addresses ("step 2")."""
+
+    def __init__(self, message: str, candidates: tuple[str, ...]) -> None:
+        super().__init__(message)
+        self.candidates = candidates
+
+
+class WrongSkillKind(EditError):
+    """An action was used where a condition belongs, or the other way round."""
+
+
+class UnknownSkill(BTUFError):
+    """A skill id is not in the registry; `suggestions` are close ids."""
+
+    def __init__(self, message: str, skill: str, suggestions: tuple[str, ...] = ()) -> None:
+        super().__init__(message)
+        self.skill = skill
+        self.suggestions = suggestions
+
+
+class InvalidTree(BTUFError):
+    """A tree breaks a structural rule (for guided trees: the base structure)."""
+
+
+class TreeFileError(BTUFError):
+    """A tree file could not be read; nothing was loaded."""
+
+
+class HistoryError(BTUFError):
+    """Nothing to undo or redo."""
+
+
+class StoreError(BTUFError):
+    """A named tree could not be found or saved."""
+
+
+class RunError(BTUFError):
+    """A tree could not be run (for example a skill with no implementation)."""

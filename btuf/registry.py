@@ -1,0 +1,148 @@
+"""The skill registry: one manifest of every skill, read by everything else.
+
+A `SkillSpec` says what a skill is (id, action or condition, the names people
+say, what it needs and what it achieves). A factory — registered beside the
+spec by whoever implements the skill — builds the py_trees behaviour. The
+core validates trees against the specs and builds through the factories; it
+never imports an implementation (those live in `skills/`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any, Callable, Iterable, Iterator, Mapping
+
+from rapidfuzz import fuzz, process
+
+from .errors import BTUFError, RunError, UnknownSkill
+
+__all__ = ["SkillKind", "SkillSpec", "SkillRegistry", "BehaviourFactory"]
+
+# factory(node_id, spec, context) -> py_trees.behaviour.Behaviour
+BehaviourFactory = Callable[[str, "SkillSpec", Any], Any]
+
+
+class SkillKind(str, Enum):
+    ACTION = "action"
+    CONDITION = "condition"
+
+    def __str__(self) -> str:
+        return self.value
+
+
+@dataclass(frozen=True, slots=True)
+class SkillSpec:
+    """What the rest of BTUF knows about one skill."""
+
+    id: str
+    kind: SkillKind
+    name: str
+    spoken: tuple[str, ...] = ()
+    description: str = ""
+    needs: tuple[str, ...] = ()
+    achieves: tuple[str, ...] = ()
+
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any]) -> "SkillSpec":
+        """Build a spec from one entry of a manifest file; errors name the entry."""
+        skill_id = data.get("id")
+        if not isinstance(skill_id, str) or not skill_id.isidentifier():
+            raise BTUFError(f"A skill entry has no valid 'id': {dict(data)!r}")
+        try:
+            kind = SkillKind(data.get("kind"))
+        except ValueError:
+            raise BTUFError(f"Skill {skill_id}: 'kind' must be 'action' or 'condition'") from None
+
+        def strings(key: str) -> tuple[str, ...]:
+            value = data.get(key, ())
+            if isinstance(value, str):
+                value = (value,)
+            if not all(isinstance(v, str) for v in value):
+                raise BTUFError(f"Skill {skill_id}: '{key}' must be a list of text")
+            return tuple(value)
+
+        spoken = strings("spoken")
+        name = data.get("name") or (spoken[0] if spoken else skill_id)
+        return cls(
+            id=skill_id,
+            kind=kind,
+            name=str(name),
+            spoken=spoken or (str(name),),
+            description=str(data.get("description", "")),
+            needs=strings("needs"),
+            achieves=strings("achieves"),
+        )
+
+
+@dataclass
+class SkillRegistry:
+    """Specs by id, plus the factories that build their behaviours."""
+
+    _specs: dict[str, SkillSpec] = field(default_factory=dict)
+    _factories: dict[str, BehaviourFactory] = field(default_factory=dict)
+
+    @classmethod
+    def from_manifest(cls, entries: Iterable[Mapping[str, Any]]) -> "SkillRegistry":
+        registry = cls()
+        for entry in entries:
+            registry.register(SkillSpec.from_mapping(entry))
+        return registry
+
+    def register(self, spec: SkillSpec, factory: BehaviourFactory | None = None) -> None:
+        """Add a skill (or give an existing one its implementation)."""
+        existing = self._specs.get(spec.id)
+        if existing is not None and existing.kind is not spec.kind:
+            raise BTUFError(f"Skill {spec.id} is already registered as a {existing.kind}")
+        self._specs[spec.id] = spec
+        if factory is not None:
+            self._factories[spec.id] = factory
+
+    def implement(self, skill_id: str, factory: BehaviourFactory) -> None:
+        self.spec(skill_id)
+        self._factories[skill_id] = factory
+
+    def __contains__(self, skill_id: object) -> bool:
+        return skill_id in self._specs
+
+    def __iter__(self) -> Iterator[SkillSpec]:
+        return iter(self._specs.values())
+
+    def __len__(self) -> int:
+        return len(self._specs)
+
+    def actions(self) -> list[SkillSpec]:
+        return [s for s in self if s.kind is SkillKind.ACTION]
+
+    def conditions(self) -> list[SkillSpec]:
+        return [s for s in self if s.kind is SkillKind.CONDITION]
+
+    def spec(self, skill_id: str) -> SkillSpec:
+        try:
+            return self._specs[skill_id]
+        except KeyError:
+            suggestions = self.suggest(skill_id)
+            hint = f" Did you mean {suggestions[0]}?" if suggestions else ""
+            raise UnknownSkill(f"There is no skill called '{skill_id}'.{hint}", skill_id, suggestions) from None
+
+    def name(self, skill_id: str | None) -> str:
+        """The name people see and say; falls back to the id for unknown skills."""
+        spec = self._specs.get(skill_id or "")
+        return spec.name if spec else str(skill_id)
+
+    def suggest(self, text: str, limit: int = 3) -> tuple[str, ...]:
+        """Ids close to `text` (an id or a spoken name), best first."""
+        choices = {s.id: f"{s.id} {' '.join(s.spoken)}".lower() for s in self}
+        matches = process.extract(str(text).lower(), choices, scorer=fuzz.WRatio, limit=limit, score_cutoff=60)
+        return tuple(key for _choice, _score, key in matches)
+
+    def has_factory(self, skill_id: str) -> bool:
+        return skill_id in self._factories
+
+    def create(self, skill_id: str, node_id: str, context: Any = None) -> Any:
+        """Build the behaviour for one leaf through the skill's factory."""
+        spec = self.spec(skill_id)
+        factory = self._factories.get(skill_id)
+        if factory is None:
+            raise RunError(f"The skill '{spec.name}' ({skill_id}) has no implementation to run.")
+        return factory(node_id, spec, context)

@@ -1,0 +1,165 @@
+"""Pictures of a tree: a unicode text tree, and Graphviz (DOT, PNG, SVG).
+
+Symbols follow the thesis (Fig. 3.8): → sequence, ? fallback, ⇉ parallel,
+¬ inverter; actions are boxes, conditions ovals. Leaves show the spoken name
+and their step number, so "remove step 3" is obvious from the picture.
+Colours show the last run: green succeeded, red failed, yellow running,
+white not ticked.
+"""
+
+from __future__ import annotations
+
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping
+
+import pydot
+
+from .guided import addresses
+from .model import Kind, Node, Role, Tree
+from .registry import SkillRegistry
+
+__all__ = ["SYMBOLS", "text_tree", "to_dot", "render", "Picture", "graphviz_available"]
+
+SYMBOLS = {Kind.SEQUENCE: "→", Kind.FALLBACK: "?", Kind.PARALLEL: "⇉", Kind.INVERTER: "¬"}
+STATUS_MARKS = {"success": "✓", "failure": "✗", "running": "…"}
+STATUS_COLOURS = {"success": "#b7e4c7", "failure": "#f4a3a3", "running": "#ffe08a"}
+NOT_TICKED = "#ffffff"
+ROLE_CAPTIONS = {
+    Role.ROOT: "",
+    Role.BEHAVIOUR: "",
+    Role.GOAL: "goal",
+    Role.GOALS: "all of",
+    Role.STEPS: "steps",
+    Role.CHAIN: "check",
+    Role.BODY: "otherwise",
+    Role.ALTERNATIVE: "alternative",
+}
+
+
+def graphviz_available() -> bool:
+    return shutil.which("dot") is not None
+
+
+def _number(address: str | None) -> str:
+    """ "step 2" -> "2.", "step 2.1 of alternative 1" -> "2.1"; other addresses -> ""."""
+    if not address or not address.startswith("step ") or address.endswith(" check"):
+        return ""
+    number = address.split()[1]
+    return number if "." in number else number + "."
+
+
+def _goal_number(address: str | None) -> str:
+    return address.split(" of ")[0] if address and address.startswith("goal") else ""
+
+
+def _leaf_text(node: Node, registry: SkillRegistry | None) -> str:
+    return registry.name(node.skill) if registry is not None else str(node.skill)
+
+
+def _composite_text(node: Node) -> str:
+    symbol = SYMBOLS.get(node.kind, node.kind.value)
+    caption = ROLE_CAPTIONS.get(node.role, None) if node.role else None
+    if node.role in (Role.ROOT, Role.BEHAVIOUR, Role.ALTERNATIVE):
+        caption = node.label
+        if node.role is Role.ALTERNATIVE:
+            caption = f"alternative: {node.label}"
+    elif caption is None:
+        caption = node.label
+    if node.kind is Kind.PARALLEL:
+        caption = f"{caption} ({node.policy})".strip()
+    return f"{symbol} {caption}".rstrip()
+
+
+def text_tree(tree: Tree, registry: SkillRegistry | None = None, statuses: Mapping[str, str] | None = None) -> str:
+    """A unicode tree for terminals, one node a line."""
+    names = addresses(tree)
+    statuses = statuses or {}
+    lines: list[str] = []
+    stack: list[tuple[Node, str, str]] = [(tree.root, "", "")]
+    while stack:
+        node, lead, child_lead = stack.pop()
+        if node.is_leaf:
+            text = _leaf_text(node, registry)
+            text = f"[{text}]" if node.kind is Kind.ACTION else f"({text})"
+            number = _number(names.get(node.id)) or _goal_number(names.get(node.id))
+            text = f"{number} {text}" if number else text
+        else:
+            number = _number(names.get(node.id))
+            text = f"{number} {_composite_text(node)}" if number else _composite_text(node)
+        mark = STATUS_MARKS.get(statuses.get(node.id, ""), "")
+        lines.append(f"{lead}{text}{'  ' + mark if mark else ''}")
+        kids = node.children
+        for i in reversed(range(len(kids))):
+            last = i == len(kids) - 1
+            stack.append((kids[i], child_lead + ("└── " if last else "├── "), child_lead + ("    " if last else "│   ")))
+    return "\n".join(lines)
+
+
+def _dot_escape(text: str) -> str:
+    return text.replace("\\", "\\\\").replace('"', '\\"')
+
+
+def to_dot(tree: Tree, registry: SkillRegistry | None = None, statuses: Mapping[str, str] | None = None) -> pydot.Dot:
+    """The tree as a pydot graph, top to bottom, children in order."""
+    names = addresses(tree)
+    statuses = statuses or {}
+    graph = pydot.Dot(graph_type="digraph", rankdir="TB", ordering="out", nodesep="0.25", ranksep="0.4")
+    graph.set_node_defaults(fontname="Helvetica", fontsize="11", style="filled", fillcolor=NOT_TICKED)
+    graph.set_graph_defaults(label=f'"{_dot_escape(tree.name)}"', labelloc="t", fontname="Helvetica", fontsize="14")
+    for node in tree.nodes():
+        fill = STATUS_COLOURS.get(statuses.get(node.id, ""), NOT_TICKED)
+        if node.is_leaf:
+            text = _leaf_text(node, registry)
+            number, goal = _number(names.get(node.id)), _goal_number(names.get(node.id))
+            label = f"{number} {text}" if number else f"{text}\n({goal})" if goal else text
+            shape = "box" if node.kind is Kind.ACTION else "ellipse"
+            extra = {"style": "rounded,filled"} if node.kind is Kind.ACTION else {}
+        else:
+            number = _number(names.get(node.id))
+            label = f"{number} {_composite_text(node)}" if number else _composite_text(node)
+            shape = "box" if node.kind is not Kind.INVERTER else "diamond"
+            extra = {"fontsize": "12", "style": "filled,bold"}
+        graph.add_node(pydot.Node(node.id, label=f'"{_dot_escape(label)}"', shape=shape, fillcolor=fill, **extra))
+        for child in node.children:
+            graph.add_edge(pydot.Edge(node.id, child.id, arrowhead="none"))
+    return graph
+
+
+@dataclass(frozen=True, slots=True)
+class Picture:
+    """What `render` wrote. `image` is None when Graphviz is missing."""
+
+    dot: Path
+    image: Path | None
+    note: str = ""
+
+
+_warned_missing = False
+
+
+def render(tree: Tree, path: str | Path, registry: SkillRegistry | None = None,
+           statuses: Mapping[str, str] | None = None) -> Picture:
+    """Write PATH (.png or .svg) and PATH's .dot beside it.
+
+    Without Graphviz only the .dot is written, and `note` says — once per
+    process — how to get pictures.
+    """
+    global _warned_missing
+    path = Path(path)
+    fmt = path.suffix.lstrip(".").lower() or "png"
+    if fmt not in ("png", "svg"):
+        raise ValueError("pictures are .png or .svg")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    graph = to_dot(tree, registry, statuses)
+    dot_path = path.with_suffix(".dot")
+    dot_path.write_text(graph.to_string(), encoding="utf-8")
+    if not graphviz_available():
+        note = ""
+        if not _warned_missing:
+            _warned_missing = True
+            note = "Graphviz is not installed, so I wrote only the .dot file. To get pictures: sudo apt-get install graphviz"
+        return Picture(dot_path, None, note)
+    graph.write(str(path), format=fmt, prog="dot")
+    return Picture(dot_path, path)

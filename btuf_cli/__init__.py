@@ -1,0 +1,1 @@
+"""The `btuf` command line."""

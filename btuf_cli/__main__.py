@@ -1,0 +1,7 @@
+"""Run `python -m btuf_cli`."""
+
+import sys
+
+from .main import main
+
+sys.exit(main())

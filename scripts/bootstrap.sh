@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Set up everything BTUF needs on a fresh machine: the Debian packages for
+# pictures (Graphviz) and speech (espeak-ng), and a .venv with BTUF installed
+# editable with its dev extras. Safe to run again: it only does what is missing.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PYTHON=${PYTHON:-python3}
+VENV=.venv
+
+missing=()
+command -v dot >/dev/null 2>&1 || missing+=(graphviz)
+command -v espeak-ng >/dev/null 2>&1 || missing+=(espeak-ng)
+if [ ${#missing[@]} -gt 0 ]; then
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+    echo "bootstrap: installing ${missing[*]} from Debian"
+    DEBIAN_FRONTEND=noninteractive apt-get update -qq >/dev/null
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >/dev/null
+  else
+    echo "bootstrap: ${missing[*]} missing; BTUF works without them (no pictures/speech)."
+    echo "bootstrap: to get them, run: sudo apt-get install -y ${missing[*]}"
+  fi
+fi
+
+if [ ! -x "$VENV/bin/python" ]; then
+  echo "bootstrap: creating $VENV"
+  "$PYTHON" -m venv "$VENV"
+fi
+# Reinstall only when the project's requirements changed.
+stamp="$VENV/.btuf-installed"
+if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
+  echo "bootstrap: installing BTUF and its Python packages into $VENV"
+  log="$VENV/pip-install.log"
+  if ! "$VENV/bin/python" -m pip install -q --disable-pip-version-check -e '.[dev]' >"$log" 2>&1; then
+    grep -v "^WARNING: Location" "$log" >&2 || true
+    echo "bootstrap: pip install failed (full log in $log)" >&2
+    exit 1
+  fi
+  touch "$stamp"
+fi

@@ -25,7 +25,7 @@ from .history import History
 from .journal import Journal
 from .model import Kind, Mode, Node, Role, Tree, new_tree
 from .registry import SkillKind, SkillRegistry, SkillSpec
-from .render import render, text_tree, to_dot
+from .pictures import render, text_tree, to_dot
 from .store import TreeStore
 from .targets import After, Alternative, Before, Condition, Index, Last, Named, NodeRef, Step
 from .validate import check_tree

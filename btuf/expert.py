@@ -83,6 +83,10 @@ def _label(node: Node, registry: SkillRegistry) -> str:
     return f"'{registry.name(node.skill)}'" if node.is_leaf else f"the {node.kind} {node.id}"
 
 
+def _a(word: str) -> str:
+    return f"an {word}" if word[0] in "aeiou" else f"a {word}"
+
+
 def _check_policy(kind: Kind, policy: str | None) -> str | None:
     if kind is not Kind.PARALLEL:
         return None
@@ -116,7 +120,7 @@ def _add_node(tree: Tree, edit: AddNode, registry: SkillRegistry, ids: IdSource)
             raise EditError(f"A new {edit.kind} needs a skill.")
         spec = registry.spec(edit.skill)
         if spec.kind.value != edit.kind.value:
-            raise EditError(f"'{spec.name}' is a {spec.kind}, not a {edit.kind}.")
+            raise EditError(f"'{spec.name}' is {_a(spec.kind.value)}, not {_a(edit.kind.value)}.")
         node = Node(ids.new(), edit.kind, skill=edit.skill)
     elif edit.kind in DECORATORS:
         raise EditError("An inverter needs something to invert: wrap an existing node instead.")

@@ -131,7 +131,8 @@ def check_skills(tree: Tree, registry: SkillRegistry) -> None:
         if spec.kind.value != node.kind.value:
             names = addresses(tree) if names is None else names
             raise InvalidTree(
-                f"{_where(tree, node, names).capitalize()} uses '{spec.name}' as a {node.kind}, but it is a {spec.kind}."
+                f"{_where(tree, node, names).capitalize()} uses '{spec.name}' as a {node.kind}, but it is "
+                f"{'an action' if spec.kind.value == 'action' else 'a condition'}."
             )
         if node.role is Role.RESET and node.kind is not Kind.ACTION:
             raise InvalidTree(f"The reset {node.id} must be an action.")

@@ -210,7 +210,10 @@ class Runner:
             if root.status in (Status.SUCCESS, Status.FAILURE):
                 break
         if root.status is Status.RUNNING or crash is not None or stopped or limit:
-            root.stop(Status.INVALID)  # halts running skills: the arm freezes
+            try:
+                root.stop(Status.INVALID)  # halts running skills: the arm freezes
+            except Exception as exc:  # a skill that cannot even stop cleanly is still a failure, not a crash
+                crash = crash or (self._culprit(exc, built), f"could not stop cleanly: {exc}")
         report = self._report(built, crash, bool(stopped), limit)
         report.ticks = self.ticks
         report.wall_seconds = time.perf_counter() - started

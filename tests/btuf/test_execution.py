@@ -184,3 +184,26 @@ def test_without_a_goal_a_rerun_repeats_the_pipeline_thesis_subtask_3():
 def test_a_skill_without_implementation_is_a_clear_error(phase1):
     with pytest.raises(RunError, match="'object placed' \\(ObjectPlacedOnTable\\) has no implementation"):
         Runner(phase1, load_registry(plugins=False)).run()
+
+
+def test_a_skill_that_raises_while_stopping_is_reported():
+    skills = ScriptedSkills({"ObjectReachedWithArm": [F], "FreeArmFromUnderneathTable": [R]})
+    registry = skills.registry()
+
+    def broken_terminate(self, new_status):
+        if self.name == "free arm":
+            raise RuntimeError("motor driver gone")
+
+    def stop_at_once(runner):
+        runner.stop()
+
+    import tests.btuf.scripted as scripted
+
+    original = scripted.Scripted.terminate
+    scripted.Scripted.terminate = broken_terminate
+    try:
+        report = Runner(small_tree(registry), registry, on_tick=stop_at_once).run()
+    finally:
+        scripted.Scripted.terminate = original
+    assert report.outcome == "failure" and report.failed_skill == "FreeArmFromUnderneathTable"
+    assert report.reason == "'free arm' could not stop cleanly: motor driver gone"

@@ -105,13 +105,14 @@ def time_ticks(root, ticks):
     return (time.perf_counter() - start) / ticks
 
 
-def bench_ticks(tree, registry, ticks, rounds=7):
-    """Interleaved rounds so machine noise hits both sides alike; ratio of medians."""
+def bench_ticks(tree, registry, ticks, rounds=15):
+    """Interleaved rounds so machine noise hits both sides alike; ratio of the
+    fastest rounds (noise only ever adds time, so the minimum is the steadiest)."""
     ours, theirs = [], []
     for _ in range(rounds):
         ours.append(time_ticks(build(tree, registry).root, ticks))
         theirs.append(time_ticks(hand_built(tree.root), ticks))
-    built_us, hand_us = statistics.median(ours) * 1e6, statistics.median(theirs) * 1e6
+    built_us, hand_us = min(ours) * 1e6, min(theirs) * 1e6
     start = time.perf_counter()
     for _ in range(ticks // 10 or 1):
         Runner(tree, registry).run()

@@ -12,6 +12,7 @@ from dataclasses import dataclass, replace
 from typing import Union
 
 from .errors import EditError, NoSuchTarget
+from .guided import with_article
 from .model import COMPOSITES, DECORATORS, LEAVES, IdSource, Kind, Mode, Node, Tree, find_path, replace_node
 from .edits import Applied
 from .registry import SkillRegistry
@@ -83,10 +84,6 @@ def _label(node: Node, registry: SkillRegistry) -> str:
     return f"'{registry.name(node.skill)}'" if node.is_leaf else f"the {node.kind} {node.id}"
 
 
-def _a(word: str) -> str:
-    return f"an {word}" if word[0] in "aeiou" else f"a {word}"
-
-
 def _check_policy(kind: Kind, policy: str | None) -> str | None:
     if kind is not Kind.PARALLEL:
         return None
@@ -120,7 +117,7 @@ def _add_node(tree: Tree, edit: AddNode, registry: SkillRegistry, ids: IdSource)
             raise EditError(f"A new {edit.kind} needs a skill.")
         spec = registry.spec(edit.skill)
         if spec.kind.value != edit.kind.value:
-            raise EditError(f"'{spec.name}' is {_a(spec.kind.value)}, not {_a(edit.kind.value)}.")
+            raise EditError(f"'{spec.name}' is {with_article(spec.kind.value)}, not {with_article(edit.kind.value)}.")
         node = Node(ids.new(), edit.kind, skill=edit.skill)
     elif edit.kind in DECORATORS:
         raise EditError("An inverter needs something to invert: wrap an existing node instead.")

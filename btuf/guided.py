@@ -31,11 +31,17 @@ __all__ = [
     "with_goal_conditions",
     "make_chain",
     "plural",
+    "with_article",
 ]
 
 
 def plural(n: int, word: str) -> str:
     return f"{n} {word}" if n == 1 else f"{n} {word}s"
+
+
+def with_article(word: str) -> str:
+    """ "action" -> "an action", "condition" -> "a condition"."""
+    return f"an {word}" if word[:1] in ("a", "e", "i", "o", "u") else f"a {word}"
 
 
 @dataclass(frozen=True, slots=True)

@@ -7,7 +7,7 @@ otherwise by its id and path.
 from __future__ import annotations
 
 from .errors import InvalidTree, UnknownSkill
-from .guided import addresses
+from .guided import addresses, with_article
 from .model import DECORATORS, LEAVES, Kind, Mode, Node, Role, Tree
 from .registry import SkillRegistry
 
@@ -131,8 +131,8 @@ def check_skills(tree: Tree, registry: SkillRegistry) -> None:
         if spec.kind.value != node.kind.value:
             names = addresses(tree) if names is None else names
             raise InvalidTree(
-                f"{_where(tree, node, names).capitalize()} uses '{spec.name}' as a {node.kind}, but it is "
-                f"{'an action' if spec.kind.value == 'action' else 'a condition'}."
+                f"{_where(tree, node, names).capitalize()} uses '{spec.name}' as a {node.kind}, "
+                f"but it is {with_article(spec.kind.value)}."
             )
         if node.role is Role.RESET and node.kind is not Kind.ACTION:
             raise InvalidTree(f"The reset {node.id} must be an action.")

@@ -37,7 +37,6 @@ PHYSICS_HZ = 240
 TICK_SECONDS = 1 / 30  # one behaviour-tree tick of simulated time
 TABLE_ORIGIN = (0.5, 0.0, 0.0)
 TABLE_TOP_Z = 0.626
-TABLE_UNDERSIDE_Z = 0.574
 TABLE_NEAR_EDGE_X = -0.25
 ARM_BASE = (-0.55, 0.0, 0.30)
 ARM_JOINTS = tuple(range(7))
@@ -79,7 +78,6 @@ class SimWorld:
 
     def __init__(self, scenario: str = "base", seed: int = 0, gui: bool = False) -> None:
         self.layout = layout_for(scenario, seed)
-        self.gui = gui
         self.client = pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
         self._steps_per_tick = round(TICK_SECONDS * PHYSICS_HZ)
         self._intended: set[int] = set()

@@ -9,7 +9,7 @@ from btuf import AddAction, AddAlternative, AddCondition, RunError, Runner, appl
 from skills import load_registry
 
 from ..conftest import PHASE1, phase1_tree, phase2_tree
-from .scripted import F, R, S, ScriptedSkills
+from .scripted import F, R, S, Scripted, ScriptedSkills
 
 
 def small_tree(registry, goal=True):
@@ -186,7 +186,7 @@ def test_a_skill_without_implementation_is_a_clear_error(phase1):
         Runner(phase1, load_registry(plugins=False)).run()
 
 
-def test_a_skill_that_raises_while_stopping_is_reported():
+def test_a_skill_that_raises_while_stopping_is_reported(monkeypatch):
     skills = ScriptedSkills({"ObjectReachedWithArm": [F], "FreeArmFromUnderneathTable": [R]})
     registry = skills.registry()
 
@@ -197,13 +197,7 @@ def test_a_skill_that_raises_while_stopping_is_reported():
     def stop_at_once(runner):
         runner.stop()
 
-    import tests.btuf.scripted as scripted
-
-    original = scripted.Scripted.terminate
-    scripted.Scripted.terminate = broken_terminate
-    try:
-        report = Runner(small_tree(registry), registry, on_tick=stop_at_once).run()
-    finally:
-        scripted.Scripted.terminate = original
+    monkeypatch.setattr(Scripted, "terminate", broken_terminate)
+    report = Runner(small_tree(registry), registry, on_tick=stop_at_once).run()
     assert report.outcome == "failure" and report.failed_skill == "FreeArmFromUnderneathTable"
     assert report.reason == "'free arm' could not stop cleanly: motor driver gone"

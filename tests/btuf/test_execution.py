@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import pytest
+import yaml
 from py_trees.common import Status
 
-from btuf import AddAction, AddAlternative, AddCondition, RunError, Runner, apply_all, build, new_tree
-from skills import load_registry
+from btuf import AddAction, AddAlternative, AddCondition, RunError, Runner, SkillRegistry, apply_all, build, new_tree
+from skills import manifest_path
 
 from ..conftest import PHASE1, phase1_tree, phase2_tree
 from .scripted import F, R, S, Scripted, ScriptedSkills
@@ -182,8 +183,9 @@ def test_without_a_goal_a_rerun_repeats_the_pipeline_thesis_subtask_3():
 
 
 def test_a_skill_without_implementation_is_a_clear_error(phase1):
+    manifest_only = SkillRegistry.from_manifest(yaml.safe_load(manifest_path().read_text())["skills"])
     with pytest.raises(RunError, match="'object placed' \\(ObjectPlacedOnTable\\) has no implementation"):
-        Runner(phase1, load_registry(plugins=False)).run()
+        Runner(phase1, manifest_only).run()
 
 
 def test_a_skill_that_raises_while_stopping_is_reported(monkeypatch):

@@ -16,6 +16,7 @@ test: bootstrap
 
 bench: bootstrap
 	$(VENV)/bin/python tests/benchmarks/bench_core.py
+	$(VENV)/bin/python tests/benchmarks/bench_skills.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .hypothesis

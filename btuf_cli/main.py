@@ -91,6 +91,74 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+EXIT_RUN_FAILED = 2
+
+
+def _report_json(report) -> dict:
+    data = report.to_json()
+    data.pop("statuses", None)  # node-by-node colours are for pictures, not for tools
+    return data
+
+
+def _account(tree, registry, report) -> str:
+    """A readable account of one run: each step that ran, then the outcome."""
+    from btuf.guided import addresses
+
+    names = addresses(tree)
+    marks = {"success": "done", "failure": "FAILED", "running": "interrupted"}
+    lines = []
+    for node in tree.nodes():
+        status = report.statuses.get(node.id)
+        if node.is_leaf and node.kind.value == "action" and status in marks:
+            lines.append(f"  {names.get(node.id, node.id):<12} {registry.name(node.skill):<26} {marks[status]}")
+    if report.outcome == "success":
+        verdict = "The task succeeded" + ("" if report.behaviour in (None, "main") else f" (through {report.behaviour})") + "."
+    elif report.outcome == "stopped":
+        verdict = "Stopped."
+    else:
+        verdict = f"The task failed at {report.failed_node or 'a step'}: {report.reason}"
+    lines.append(f"{verdict} {report.ticks} ticks, {report.sim_seconds:.1f} s simulated in {report.wall_seconds:.2f} s, "
+                 f"{report.collisions} collision{'s' if report.collisions != 1 else ''}.")
+    return "\n".join(lines)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """Run a tree on the simulated arm and report what the behaviour did."""
+    from btuf import Runner
+    from skills.world import SimWorld
+
+    registry = _registry()
+    tree = files.load(args.tree, registry)
+    if args.runs < 1:
+        raise BTUFError("--runs must be at least 1")
+    reports = []
+    world = SimWorld(args.scenario, seed=args.seed, gui=args.gui)  # one world, kept between runs
+    try:
+        for number in range(1, args.runs + 1):
+            runner = Runner(tree, registry, context=world, world=world)
+            try:
+                report = runner.run()
+            except KeyboardInterrupt:  # Ctrl-C is "stop": the arm freezes, the report says so
+                runner.stop()
+                report = runner.run()
+            reports.append(report)
+            if not args.json:
+                print(f"Run {number} of {args.runs} in the '{args.scenario}' scenario (seed {args.seed}):" if args.runs > 1
+                      else f"Run in the '{args.scenario}' scenario (seed {args.seed}):")
+                print(_account(tree, registry, report))
+                if args.picture is not False:
+                    out = Path(args.picture or f"out/run/{Path(args.tree).stem}-{number}.png")
+                    _report_picture(render(tree, out, registry, statuses=report.statuses))
+            if report.outcome == "stopped":
+                break
+    finally:
+        world.close()
+    if args.json:
+        data = [_report_json(r) for r in reports]
+        print(json.dumps(data if args.runs > 1 else data[0]))
+    return EXIT_OK if all(r.outcome == "success" for r in reports) else EXIT_RUN_FAILED
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="btuf",
@@ -109,6 +177,19 @@ def _parser() -> argparse.ArgumentParser:
     show.add_argument("tree", help="a .yaml or .json tree file")
     show.add_argument("--picture", metavar="FILE", help="also draw it to FILE (.png or .svg)")
     show.set_defaults(func=cmd_show)
+
+    run = commands.add_parser("run", help="run a tree on the simulated arm", description=cmd_run.__doc__,
+                              epilog="Exit status: 0 when every run succeeded, 2 when one failed or was stopped, 1 on bad input.")
+    run.add_argument("tree", help="a .yaml or .json tree file")
+    run.add_argument("--scenario", choices=("base", "obstacle"), default="base", help="the scene (default: base)")
+    run.add_argument("--runs", type=int, default=1, help="run it N times; the world is kept between runs")
+    run.add_argument("--seed", type=int, default=0, help="varies where the object and obstacle stand (default: 0)")
+    run.add_argument("--gui", action="store_true", help="show the arm in a window, in real time")
+    run.add_argument("--json", action="store_true", help="print the run report as JSON (a list when --runs > 1)")
+    run.add_argument("--picture", nargs="?", const=None, default=None, metavar="FILE",
+                     help="where to draw the tree coloured by the run (default: out/run/TREE-N.png)")
+    run.add_argument("--no-picture", dest="picture", action="store_const", const=False, help="do not draw the tree")
+    run.set_defaults(func=cmd_run)
 
     demo = commands.add_parser("demo", help="build the thesis's example tree and draw it", description=cmd_demo.__doc__)
     demo.add_argument("--out", default="out/demo", help="folder for the tree file and picture (default: out/demo)")

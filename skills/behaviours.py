@@ -168,6 +168,7 @@ class FreeArmFromUnderneathTable(ArmAction):
         # A planned joint-space path (see world.FREEING_PATH): straight lines of the
         # hand cannot get the elbow out from under the table top.
         yield from self.follow(JointMotion(self.world, FREEING_PATH, seconds=1.5))
+        yield from self.follow(CartesianMotion(self.world, [Waypoint(IDLE_POSITION, GRIPPER_DOWN)]))  # settle exactly
 
 
 class ReachObjectWithArm(ArmAction):
@@ -175,7 +176,7 @@ class ReachObjectWithArm(ArmAction):
         world = self.world
         world.move_fingers(FINGER_OPEN)
         gx, gy, gz = world.gripper_position()
-        if gz < SAFE_HEIGHT - 0.01:
+        if gz < IDLE_POSITION[2] - 0.05:
             # Low down (after a push, say): rise straight up first. Moving up and away
             # from the table top cannot run into what stands on it, so this leg is not checked.
             yield from self.follow(CartesianMotion(world, [Waypoint((gx, gy, SAFE_HEIGHT), GRIPPER_DOWN)]))

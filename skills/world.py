@@ -49,12 +49,14 @@ def _import_quietly():
 pybullet = _import_quietly()
 import pybullet_data  # noqa: E402
 
+from btuf.errors import RunError  # noqa: E402
+
 __all__ = ["SCENARIOS", "Layout", "SimWorld", "TICK_SECONDS", "PHYSICS_HZ", "GRIPPER_DOWN", "IDLE_POSITION"]
 
 SCENARIOS = ("base", "obstacle")
-PHYSICS_HZ = 90  # 3 steps a tick; with 20 solver iterations stable grasps, and >100x real time headless
+PHYSICS_HZ = 60  # 3 steps a tick: with 20 solver iterations, stable grasps and pushes at >100x real time headless
 SOLVER_ITERATIONS = 20
-TICK_SECONDS = 1 / 30  # one behaviour-tree tick of simulated time
+TICK_SECONDS = 1 / 20  # one behaviour-tree tick of simulated time
 TABLE_ORIGIN = (0.5, 0.0, 0.0)
 TABLE_TOP_Z = 0.626
 TABLE_NEAR_EDGE_X = -0.25
@@ -118,9 +120,12 @@ class SimWorld:
     def __init__(self, scenario: str = "base", seed: int = 0, gui: bool = False) -> None:
         self.layout = layout_for(scenario, seed)
         self.gui = gui
+        if gui and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+            # PyBullet's GUI exits the whole process when there is no display: check first.
+            raise RunError("There is no display to show the arm on (DISPLAY is not set); run without --gui.")
         self.client = pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
         if self.client < 0:
-            raise RuntimeError("PyBullet could not open a window here; run without --gui")
+            raise RunError("PyBullet could not open its window here; run without --gui.")
         self._steps_per_tick = round(TICK_SECONDS * PHYSICS_HZ)
         self._intended: set[int] = set()
         self._touching: set[tuple[int, int]] = set()
@@ -140,6 +145,10 @@ class SimWorld:
         self.plane = self._call(pybullet.loadURDF, "plane.urdf")
         self.table = self._call(pybullet.loadURDF, "table/table.urdf", TABLE_ORIGIN, useFixedBase=True)
         self.arm = self._call(pybullet.loadURDF, "franka_panda/panda.urdf", ARM_BASE, useFixedBase=True)
+        for link in range(-1, self._call(pybullet.getNumJoints, self.arm)):
+            # The arm is mounted above the floor and cannot reach it; checking its meshes
+            # against the infinite plane every step was half the cost of the simulation.
+            self._call(pybullet.setCollisionFilterPair, self.arm, self.plane, link, -1, 0)
         self.cube = self._box(CUBE_HALF, CUBE_HALF, CUBE_HALF, self.layout.cube, mass=0.05, rgba=(0.9, 0.5, 0.1, 1))
         self.obstacles: list[int] = []
         self.obstacle = None

@@ -53,3 +53,33 @@ def test_broken_plugin_is_named(monkeypatch):
     monkeypatch.setattr(metadata, "entry_points", lambda group=None: [entry])
     with pytest.raises(BTUFError, match="The skill package 'broken' could not be loaded: boom"):
         load_registry()
+
+
+def test_a_tiny_skill_from_the_test_suite_runs_on_the_arm():
+    """A third party adds a skill with its own behaviour, and a tree runs it — nothing of ours edited."""
+    import py_trees
+    from py_trees.common import Status
+
+    from btuf import AddAction, Runner, apply_all, new_tree
+    from skills.world import SimWorld
+
+    class OpenAndCloseFingers(py_trees.behaviour.Behaviour):
+        def setup(self, **kwargs):
+            self.world = kwargs["world"]
+
+        def initialise(self):
+            self.ticks = 0
+
+        def update(self):
+            self.ticks += 1
+            self.world.move_fingers(0.0 if self.ticks < 10 else 0.04)
+            return Status.SUCCESS if self.ticks >= 20 else Status.RUNNING
+
+    registry = load_registry(plugins=False)
+    registry.register(SkillSpec("WaveHello", SkillKind.ACTION, "wave hello", ("wave hello",)),
+                      lambda node_id, spec, context: OpenAndCloseFingers(spec.name))
+    tree = apply_all(new_tree("greet"), [AddAction("WaveHello")], registry).tree
+    with SimWorld("base") as world:
+        report = Runner(tree, registry, context=world, world=world).run()
+    assert report.outcome == "success" and report.executed == ["WaveHello", "Idler"]
+    assert report.ticks >= 20

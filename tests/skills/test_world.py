@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from btuf import Runner
-from skills.world import SCENARIOS, TABLE_NEAR_EDGE_X, TABLE_TOP_Z, SimWorld, layout_for
+from skills.world import SCENARIOS, TABLE_NEAR_EDGE_X, TABLE_TOP_Z, TICK_SECONDS, SimWorld, layout_for
 
 from ..btuf.scripted import R, S, ScriptedSkills
 
@@ -39,9 +39,9 @@ def test_obstacle_sits_on_the_path_to_the_cube(seed):
 def test_arm_starts_tucked_under_the_table_and_holds_still(world):
     assert world.gripper_under_table()
     start = world.gripper_position()
-    for _ in range(60):  # two simulated seconds
+    for _ in range(60):
         world.step()
-    assert world.sim_seconds == pytest.approx(2.0)
+    assert world.sim_seconds == pytest.approx(60 * TICK_SECONDS)
     assert max(abs(a - b) for a, b in zip(start, world.gripper_position())) < 0.01
     assert world.collisions == 0
 
@@ -66,7 +66,7 @@ def test_world_persists_until_reset(world):
     world.hold_arm(REACH_POSE)
     for _ in range(30):
         world.step()
-    start = (-0.12, 0.0, 0.42)  # where the tucked gripper sits
+    start = (-0.08, 0.0, 0.337)  # where the tucked gripper sits
     assert max(abs(a - b) for a, b in zip(world.gripper_position(), start)) > 0.02  # the arm moved...
     world.reset()
     assert world.gripper_under_table() and world.collisions == 0 and world.sim_seconds == 0  # ...and is back
@@ -82,4 +82,4 @@ def test_the_runner_reports_simulated_time_and_collisions(scenario, registry):
     with SimWorld(scenario, seed=0) as world:
         report = Runner(phase1_tree(scripted), scripted, context=world, world=world).run()
     assert report.outcome == "success" and report.ticks == 3
-    assert report.sim_seconds == pytest.approx(0.1) and report.collisions == 0
+    assert report.sim_seconds == pytest.approx(3 * TICK_SECONDS) and report.collisions == 0

@@ -1,0 +1,77 @@
+# BTUF behaviour tree. Check it with: btuf check FILE
+btuf_tree: 1
+name: subtask 2
+mode: guided
+next_id: 20
+root:
+  kind: fallback
+  id: n5
+  role: root
+  label: subtask 2
+  children:
+  - kind: sequence
+    id: n3
+    role: behaviour
+    label: subtask 2
+    children:
+    - kind: fallback
+      id: n2
+      role: goal
+      label: goal
+      children:
+      - kind: condition
+        id: n7
+        skill: ObjectPlacedOnTable
+      - kind: sequence
+        id: n1
+        role: steps
+        label: steps
+        children:
+        - kind: fallback
+          id: n19
+          role: chain
+          label: check
+          children:
+          - kind: condition
+            id: n17
+            skill: ObstacleRemoved
+          - kind: action
+            id: n18
+            skill: RemoveObstacleWithGripper
+        - kind: action
+          id: n8
+          skill: FreeArmFromUnderneathTable
+        - kind: fallback
+          id: n16
+          role: chain
+          label: check
+          children:
+          - kind: condition
+            id: n14
+            skill: ObstacleRemoved
+          - kind: action
+            id: n15
+            skill: RemoveObstacleWithGripper
+        - kind: action
+          id: n9
+          skill: ReachObjectWithArm
+        - kind: action
+          id: n10
+          skill: GraspObjectWithGripper
+        - kind: action
+          id: n11
+          skill: LiftObjectFromTableWithArm
+        - kind: action
+          id: n12
+          skill: InspectObjectWhileLiftedFromTable
+        - kind: action
+          id: n13
+          skill: PlaceObjectOnTable
+    - kind: action
+      id: n4
+      skill: Idler
+      role: reset
+  - kind: action
+    id: n6
+    skill: Idler
+    role: reset

@@ -168,3 +168,13 @@ def test_the_world_persists_between_runs_and_resets_on_request(registry):
         assert run(phase1, registry, world).executed == ["Idler"]  # the second run sees the first's world
         world.reset()
         assert run(phase1, registry, world).executed == [*PHASE1, "Idler"]
+
+
+def test_a_run_is_deterministic_for_a_scenario_and_seed(registry):
+    phase2 = tree("pick_inspect_place_obstacle", registry)
+    outcomes = []
+    for _ in range(2):
+        with SimWorld("obstacle", seed=7) as world:
+            report = run(phase2, registry, world)
+            outcomes.append((report.ticks, report.executed, world.position(world.cube), world.position(world.obstacle)))
+    assert outcomes[0] == outcomes[1]

@@ -55,42 +55,6 @@ def _report_picture(picture) -> None:
         print(picture.note)
 
 
-def cmd_demo(args: argparse.Namespace) -> int:
-    """Build the thesis's pick-inspect-place tree with the obstacle branch, edit by edit."""
-    from btuf import AddAction, AddChain, AddCondition, Before, History, Named, new_tree
-
-    registry = _registry()
-    out = Path(args.out)
-    history = History(new_tree("pick inspect place"))
-    phrases = [
-        ("the task is done when the object is placed on the table", [AddCondition("ObjectPlacedOnTable")]),
-        ("add free arm, reach object, grasp object, lift object, inspect object and place object", [
-            AddAction(s) for s in (
-                "FreeArmFromUnderneathTable", "ReachObjectWithArm", "GraspObjectWithGripper",
-                "LiftObjectFromTableWithArm", "InspectObjectWhileLiftedFromTable", "PlaceObjectOnTable",
-            )
-        ]),
-        ("check if obstacle removed, otherwise remove obstacle (before reach object)", [
-            AddChain("ObstacleRemoved", ("RemoveObstacleWithGripper",), at=Before(Named("ReachObjectWithArm")))
-        ]),
-    ]
-    print("Building the thesis's pick-inspect-place task with the obstacle branch (DESIGN.md §2).")
-    print("The phrases are applied through the edit API; the spoken dialogue arrives with the dialogue work.\n")
-    for phrase, edits in phrases:
-        result = history.apply(edits, registry, label=phrase)
-        print(f"> {phrase}")
-        for message in result.messages:
-            print(f"  {message}")
-    tree = history.current
-    print()
-    print(text_tree(tree, registry))
-    print(f"\nTBTN: {tree.tbtn} nodes (the thesis's solution: 17). Edits: {history.undo_depth} phrases.")
-    saved = files.save(tree, out / "pick_inspect_place_obstacle.yaml")
-    print(f"Tree file: {saved}")
-    _report_picture(render(tree, out / "pick_inspect_place_obstacle.png", registry))
-    return EXIT_OK
-
-
 EXIT_RUN_FAILED = 2
 
 
@@ -162,7 +126,10 @@ def cmd_run(args: argparse.Namespace) -> int:
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="btuf",
-        description="BTUF teaches a robot arm a task through short phrases that edit a behaviour tree.",
+        description=(
+            "BTUF teaches a robot arm a task through short phrases that edit a behaviour tree. "
+            "Start with 'btuf chat' and type what the robot should do, or 'btuf demo' to watch the thesis's task taught."
+        ),
         epilog="Run 'btuf COMMAND --help' for the options of one command.",
     )
     parser.add_argument("--version", action="version", version=f"btuf {__version__}")
@@ -191,9 +158,10 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--no-picture", dest="picture", action="store_const", const=False, help="do not draw the tree")
     run.set_defaults(func=cmd_run)
 
-    demo = commands.add_parser("demo", help="build the thesis's example tree and draw it", description=cmd_demo.__doc__)
-    demo.add_argument("--out", default="out/demo", help="folder for the tree file and picture (default: out/demo)")
-    demo.set_defaults(func=cmd_demo)
+    from . import talk
+
+    talk.add_commands(commands)
+    talk.add_demo(commands)
     return parser
 
 

@@ -1,0 +1,333 @@
+"""The dialogue commands: parse, chat, replay and demo.
+
+Each builds the core and dialogue objects, calls them, and prints; the
+dialogue itself lives in `dialogue/`, the arm in `skills/`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import signal
+import sys
+import threading
+from pathlib import Path
+from typing import Any
+
+from btuf import BTUFError, TreeStore, files
+from btuf.store import default_store_dir
+
+EXIT_OK, EXIT_ERROR, EXIT_NOT_UNDERSTOOD, EXIT_CHECK_FAILED = 0, 1, 3, 2
+
+
+def _registry():
+    from skills import load_registry
+
+    return load_registry()
+
+
+def _world_factory(scenario: str, seed: int, gui: bool):
+    def make():
+        from skills.world import SimWorld
+
+        return SimWorld(scenario, seed=seed, gui=gui)
+
+    return make
+
+
+def _data_dir() -> Path:
+    return default_store_dir().parent
+
+
+# -- parse -------------------------------------------------------------------------------------
+
+
+def cmd_parse(args: argparse.Namespace) -> int:
+    """Show what BTUF understands in a phrase, as DESIGN.md §6 intents."""
+    from dialogue.understanding import Understanding
+
+    registry = _registry()
+    store = TreeStore(args.store) if args.store else TreeStore()
+    tree = files.load(args.tree, registry) if args.tree else None
+    result = Understanding(registry, store.names()).parse(args.text, tree)
+    if args.json:
+        print(json.dumps(result.to_json()))
+    elif result.understood:
+        for intent in result.intents:
+            print(json.dumps(intent))
+    else:
+        print(result.question or result.problem or "Not understood. Try: " + "; ".join(result.suggestions[:3]))
+    return EXIT_OK if result.understood else EXIT_NOT_UNDERSTOOD
+
+
+# -- replay ------------------------------------------------------------------------------------
+
+
+def _report_json(report) -> dict[str, Any]:
+    data = report.to_json()
+    data.pop("statuses", None)
+    return data
+
+
+def _session_report(manager, result, tree_path: Path, transcript: str, scenario: str) -> dict[str, Any]:
+    summary = manager.summary()
+    return {
+        "transcript": transcript,
+        "scenario": scenario,
+        "dialogue": [dict(turn.to_json(), line=line.number) for line, turn in result.turns],
+        "ac": summary["ac"], "turns": summary["turns"], "tbtn": summary["tbtn"], "runs": summary["runs"],
+        "rc": summary["rc"], "outcome": summary["outcome"],
+        "run_reports": [_report_json(r) for r in manager.run_reports],
+        "tree": str(tree_path),
+        "check": {"checked": result.checked, "passed": not result.failures, "failures": result.failures},
+    }
+
+
+def _print_input(line) -> None:
+    print(f"> {line.text}", flush=True)
+
+
+def _print_turn(line, turn) -> None:
+    for reply in turn.replies:
+        print(f"  {reply}")
+    if turn.changed and turn.tree_text:
+        print("\n".join(f"    {row}" for row in turn.tree_text.splitlines()))
+    if turn.picture:
+        print(f"  (picture: {turn.picture})")
+
+
+def run_transcript(path: str | Path, *, scenario: str, seed: int, store: TreeStore, session: Path,
+                   start=None, gui: bool = False, registry=None, echo: bool = False, narrate=None):
+    narrate = narrate or ((lambda line: print(f"    {line}", flush=True)) if echo else None)
+    """Replay one transcript in a fresh session; returns (manager, result)."""
+    from dialogue.manager import DialogueManager
+    from dialogue.transcript import read_transcript, replay
+
+    registry = registry or _registry()
+    lines = read_transcript(path)
+    if session.exists():
+        shutil.rmtree(session)  # a replay starts from nothing, whatever ran there before
+    manager = DialogueManager(registry, session, store=store, world_factory=_world_factory(scenario, seed, gui),
+                              start=start, narrate=narrate)
+    try:
+        result = replay(manager, lines, on_input=_print_input if echo else None, on_turn=_print_turn if echo else None)
+    finally:
+        manager.close()
+    return manager, result
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    """Replay a transcript through the dialogue manager, as 'btuf chat' would run it."""
+    registry = _registry()
+    store = TreeStore(args.store) if args.store else TreeStore()
+    start = files.load(args.tree, registry) if args.tree else None
+    stem = Path(args.transcript).stem
+    session = Path(args.session) if args.session else Path("out") / "replay" / stem
+    manager, result = run_transcript(args.transcript, scenario=args.scenario, seed=args.seed, store=store,
+                                     session=session, start=start, registry=registry, echo=not args.json)
+    tree_path = files.save(manager.tree, Path(args.out) if args.out else session / "final.yaml")
+    report = _session_report(manager, result, tree_path, args.transcript, args.scenario)
+    if args.json:
+        print(json.dumps(report))
+    else:
+        print(f"\nAC {report['ac']}, turns {report['turns']}, TBTN {report['tbtn']}, runs {report['runs']}, "
+              f"last run: {report['outcome'] or 'none'}. Final tree: {tree_path}")
+        if args.check:
+            print(f"Checked {result.checked} expected replies: "
+                  + ("all matched." if not result.failures else f"{len(result.failures)} did not match."))
+            for failure in result.failures:
+                print(f"  line {failure['line']}: expected {failure['expected']!r}, got {failure['reply']!r}")
+    return EXIT_CHECK_FAILED if args.check and result.failures else EXIT_OK
+
+
+# -- chat --------------------------------------------------------------------------------------
+
+
+def _setup_line_editing(history_file: Path) -> None:
+    try:
+        import readline
+    except ImportError:  # not on every platform; typing still works
+        return
+    try:
+        readline.read_history_file(history_file)
+    except OSError:
+        pass
+    import atexit
+
+    def save() -> None:
+        try:
+            history_file.parent.mkdir(parents=True, exist_ok=True)
+            readline.write_history_file(history_file)
+        except OSError:
+            pass
+
+    atexit.register(save)
+
+
+def cmd_chat(args: argparse.Namespace) -> int:
+    """Teach the robot by typing phrases; the tree is shown after every change."""
+    from dialogue.manager import DialogueManager
+    from dialogue.speaker import Speaker
+    from dialogue.transcript import InputFeed
+
+    registry = _registry()
+    store = TreeStore(args.store) if args.store else TreeStore()
+    session = _data_dir() / "sessions" / args.session
+    speaker = Speaker(quiet=args.quiet)
+    out = sys.stdout
+
+    def say(line: str) -> None:
+        print(f"  {line}", file=out, flush=True)
+        speaker.say(line)
+
+    manager = DialogueManager(registry, session, store=store, world_factory=_world_factory(args.scenario, args.seed, args.gui),
+                              narrate=say)
+    feed = InputFeed(lambda text: _is_stop(manager, text))
+    manager.should_stop = feed.stop_requested
+    _setup_line_editing(_data_dir() / "chat_history")
+
+    def read_lines() -> None:
+        while True:
+            try:
+                line = input("you> ")
+            except (EOFError, KeyboardInterrupt):
+                feed.put(None)
+                return
+            feed.put(line)
+
+    print("BTUF chat: type what the robot should do; 'help' lists phrases, 'quit' (or Ctrl-D) leaves.")
+    print(f"Scenario '{args.scenario}'. Saved trees: {store.folder}. Session: {session}.")
+    if speaker.note:
+        print(f"({speaker.note})")
+    if manager.restored:
+        say(f"Welcome back: I restored your last session ({manager.restored} changes).")
+        print(manager.handle("show the tree").tree_text)
+    reader = threading.Thread(target=read_lines, daemon=True)
+    reader.start()
+
+    def interrupt(signum, frame) -> None:  # Ctrl-C stops a run; with nothing running it leaves
+        if manager.running is not None:
+            manager.stop()
+        else:
+            raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, interrupt)
+    try:
+        while True:
+            try:
+                line = feed.get()
+            except KeyboardInterrupt:
+                break
+            if line is None or line.strip().lower() in ("quit", "exit", "bye"):
+                break
+            if not line.strip():
+                continue
+            turn = manager.handle(line)
+            for reply in turn.replies:
+                say(reply)
+            while feed.stops:
+                for reply in manager.stop_during_run(feed.stops.pop(0)).replies:
+                    say(reply)
+            if turn.tree_text:
+                print(turn.tree_text)
+            if turn.picture:
+                print(f"  (picture: {turn.picture})")
+    finally:
+        manager.close()
+        speaker.close()
+    return EXIT_OK
+
+
+def _is_stop(manager, text: str) -> bool:
+    parsed = manager.understanding.parse(text)
+    return parsed.understood and [i["intent"] for i in parsed.intents] == ["stop"]
+
+
+# -- demo --------------------------------------------------------------------------------------
+
+THESIS = {  # Table 4.3 of the thesis: BTUF, and the baseline BTCF
+    "phase 1": {"ac": 9.3, "tbtn": 13.8, "rc": 1, "btcf_ac": 15.8},
+    "phase 2": {"ac": 1.8, "tbtn": 17, "rc": 1, "btcf_ac": 11},
+}
+
+
+def demo_transcripts() -> list[tuple[str, str, Path]]:
+    folder = Path(__file__).resolve().parents[1] / "dialogue" / "demo"
+    return [("phase 1", "base", folder / "phase1.txt"), ("phase 2", "obstacle", folder / "phase2.txt")]
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    """The thesis scenario end to end: phase 1 taught by phrases, then phase 2 taught after a failure."""
+    registry = _registry()
+    out = Path(args.out)
+    store = TreeStore(out / "store")
+    for old in store.folder.glob("*.yaml*") if store.folder.exists() else ():
+        old.unlink()
+    rows = []
+    print("BTUF demo: the thesis's experiment (§4.3), typed phrases on the simulated arm, headless"
+          + (" (with the arm shown)" if args.gui else "") + ".\n")
+    for phase, scenario, transcript in demo_transcripts():
+        print(f"== {phase.capitalize()}, '{scenario}' scenario ({transcript.name}) ==")
+        manager, result = run_transcript(transcript, scenario=scenario, seed=args.seed, store=store,
+                                         session=out / phase.replace(" ", ""), registry=registry, echo=True,
+                                         gui=args.gui, narrate=lambda line: print(f"    {line}"))
+        if result.failures:
+            raise BTUFError(f"The demo's {phase} did not go as expected: {result.failures[0]}")
+        rows.append((phase, manager.summary()))
+        print()
+    _print_table(rows)
+    print(f"\nPictures and session journals: {out}/phase1, {out}/phase2. Saved trees: {store.folder}.")
+    return EXIT_OK
+
+
+def _print_table(rows) -> None:
+    print("Compared with the thesis (Table 4.3; AC = inputs that changed the tree, RC = runs until success):\n")
+    print(f"{'':9} | {'this demo':^27} | {'thesis BTUF':^20} | {'thesis BTCF':^11}")
+    print(f"{'':9} | {'AC':>4} {'turns':>5} {'TBTN':>5} {'RC':>4} {'runs':>4} | {'AC':>5} {'TBTN':>6} {'RC':>5} | {'AC':>11}")
+    for phase, s in rows:
+        t = THESIS[phase]
+        print(f"{phase:9} | {s['ac']:>4} {s['turns']:>5} {s['tbtn']:>5} {s['rc'] or '-':>4} {s['runs']:>4} | "
+              f"{t['ac']:>5} {t['tbtn']:>6} {t['rc']:>5} | {t['btcf_ac']:>11}")
+    print("\nIn phase 2 the first run is the failure that makes the robot ask for help, so RC counts it.")
+
+
+def add_commands(commands) -> None:
+    parse = commands.add_parser("parse", help="show what a phrase means", description=cmd_parse.__doc__,
+                                epilog="Exit status 3 when the phrase is not understood.")
+    parse.add_argument("text", help="the phrase, in quotes")
+    parse.add_argument("--tree", help="the current tree, so names can be resolved against it")
+    parse.add_argument("--store", help="folder of saved trees (their names can be said)")
+    parse.add_argument("--json", action="store_true", help="print one JSON object (DESIGN.md §6)")
+    parse.set_defaults(func=cmd_parse)
+
+    chat = commands.add_parser("chat", help="teach the robot by typing", description=cmd_chat.__doc__)
+    chat.add_argument("--scenario", choices=("base", "obstacle"), default="base")
+    chat.add_argument("--seed", type=int, default=0)
+    chat.add_argument("--store", help="folder for saved trees (default: your data folder)")
+    chat.add_argument("--session", default="default", help="a session name; reopening it restores its tree")
+    chat.add_argument("--gui", action="store_true", help="show the arm in a window")
+    chat.add_argument("--quiet", action="store_true", help="do not speak the replies")
+    chat.set_defaults(func=cmd_chat)
+
+    rep = commands.add_parser("replay", help="run a transcript through the dialogue", description=cmd_replay.__doc__,
+                              epilog="Exit status 2 when --check finds a reply that does not match.")
+    rep.add_argument("transcript", help="a text file, one operator input per line")
+    rep.add_argument("--scenario", choices=("base", "obstacle"), default="base")
+    rep.add_argument("--seed", type=int, default=0)
+    rep.add_argument("--tree", help="the tree to start from")
+    rep.add_argument("--store", help="folder for saved trees (default: your data folder)")
+    rep.add_argument("--session", help="folder for the session's journal and pictures (default: out/replay/NAME)")
+    rep.add_argument("--out", help="where to write the final tree (default: in the session folder)")
+    rep.add_argument("--check", action="store_true", help="check the '<' expected replies")
+    rep.add_argument("--json", action="store_true", help="print the session report as JSON")
+    rep.set_defaults(func=cmd_replay)
+
+
+def add_demo(commands) -> None:
+    demo = commands.add_parser("demo", help="the thesis scenario end to end", description=cmd_demo.__doc__)
+    demo.add_argument("--out", default="out/demo", help="folder for pictures, sessions and saved trees")
+    demo.add_argument("--seed", type=int, default=0)
+    demo.add_argument("--gui", action="store_true", help="show the arm in a window")
+    demo.set_defaults(func=cmd_demo)
+

@@ -1,0 +1,165 @@
+"""Transcripts (DESIGN.md §6) and replaying them through the dialogue manager.
+
+A transcript is UTF-8 text, one operator input per line. Blank lines and
+lines starting with ``#`` are ignored; ``@path/to/file.wav`` feeds audio
+(relative to the transcript); lines starting with ``<`` are expected
+replies to the input before them, checked only with ``--check`` (a
+substring, or ``/regex/``).
+
+Replaying feeds the inputs to the manager exactly as `btuf chat` would. A
+"stop" right after "execute" arrives while the run is going, as it would
+from a person: the manager asks between ticks whether the next input is a
+stop (`InputFeed.stop_requested`), so the run halts within one tick.
+"""
+
+from __future__ import annotations
+
+import re
+import threading
+from collections import deque
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+from btuf import BTUFError
+
+from .manager import DialogueManager, Turn
+
+__all__ = ["TranscriptLine", "read_transcript", "InputFeed", "Replay", "replay"]
+
+
+class TranscriptError(BTUFError):
+    """A transcript that cannot be read or replayed."""
+
+
+@dataclass(frozen=True)
+class TranscriptLine:
+    number: int
+    kind: str  # "say", "audio" or "expect"
+    text: str
+
+
+def read_transcript(path: str | Path) -> list[TranscriptLine]:
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise TranscriptError(f"Cannot read the transcript {path}: {exc.strerror or exc}.") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise TranscriptError(f"{path} is not UTF-8 text.") from None
+    lines = []
+    for number, line in enumerate(text.splitlines(), start=1):
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        if line.startswith("<"):
+            lines.append(TranscriptLine(number, "expect", line[1:].strip()))
+        elif line.startswith("@"):
+            lines.append(TranscriptLine(number, "audio", str((path.parent / line[1:].strip()).resolve())))
+        else:
+            lines.append(TranscriptLine(number, "say", line))
+    return lines
+
+
+def expectation_met(expected: str, reply: str) -> bool:
+    if len(expected) >= 2 and expected.startswith("/") and expected.endswith("/"):
+        return re.search(expected[1:-1], reply) is not None
+    return expected.lower() in reply.lower()
+
+
+class InputFeed:
+    """Operator inputs waiting to be handled; a stop can jump in while a run goes."""
+
+    def __init__(self, is_stop: Callable[[str], bool]) -> None:
+        self._lines: deque[Any] = deque()
+        self._lock = threading.Condition()
+        self._is_stop = is_stop
+        self.stops: list[Any] = []  # inputs taken as a stop during a run, for the caller to log
+
+    def put(self, item: Any) -> None:
+        with self._lock:
+            self._lines.append(item)
+            self._lock.notify()
+
+    def get(self, timeout: float | None = None) -> Any:
+        with self._lock:
+            if not self._lines:
+                self._lock.wait(timeout)
+            return self._lines.popleft() if self._lines else None
+
+    def stop_requested(self) -> bool:
+        """If the next input is a stop, take it: the run in progress should halt."""
+        with self._lock:
+            if self._lines and self._is_stop(_text_of(self._lines[0])):
+                self.stops.append(self._lines.popleft())
+                return True
+        return False
+
+
+def _text_of(item: Any) -> str:
+    return item.text if isinstance(item, TranscriptLine) else str(item)
+
+
+@dataclass
+class Replay:
+    turns: list[tuple[TranscriptLine, Turn]] = field(default_factory=list)
+    failures: list[dict[str, Any]] = field(default_factory=list)
+    checked: int = 0
+
+
+def replay(manager: DialogueManager, lines: list[TranscriptLine], *,
+           on_input: Callable[[TranscriptLine], None] | None = None,
+           on_turn: Callable[[TranscriptLine, Turn], None] | None = None,
+           transcribe: Callable[[str], str] | None = None) -> Replay:
+    """Feed every input to `manager`; check expectations against the replies they got."""
+    for line in lines:
+        if line.kind == "audio" and transcribe is None:
+            raise TranscriptError(
+                f"line {line.number}: audio input ('@{Path(line.text).name}') needs speech recognition, "
+                "which this version of BTUF does not have yet."
+            )
+    feed = InputFeed(lambda text: _means_stop(manager, text))
+    for line in lines:
+        if line.kind != "expect":
+            feed.put(line)
+    manager.should_stop = feed.stop_requested
+    result = Replay()
+    expectations: dict[int, list[TranscriptLine]] = {}
+    current = None
+    for line in lines:
+        if line.kind == "expect":
+            if current is None:
+                raise TranscriptError(f"line {line.number}: an expected reply before any input.")
+            expectations.setdefault(current.number, []).append(line)
+        else:
+            current = line
+    while (line := feed.get(timeout=0)) is not None:
+        said = transcribe(line.text) if line.kind == "audio" else line.text
+        if on_input is not None:
+            on_input(line)
+        turn = manager.handle(said)
+        result.turns.append((line, turn))
+        if on_turn is not None:
+            on_turn(line, turn)
+        while feed.stops:  # stops that came in during that run
+            stop_line = feed.stops.pop(0)
+            stop_turn = manager.stop_during_run(stop_line.text)
+            result.turns.append((stop_line, stop_turn))
+            if on_input is not None:
+                on_input(stop_line)
+            if on_turn is not None:
+                on_turn(stop_line, stop_turn)
+    for line, turn in result.turns:
+        for expected in expectations.get(line.number, []):
+            result.checked += 1
+            if not expectation_met(expected.text, turn.reply):
+                result.failures.append({"line": expected.number, "input": line.text, "expected": expected.text,
+                                        "reply": turn.reply})
+    return result
+
+
+def _means_stop(manager: DialogueManager, text: str) -> bool:
+    parsed = manager.understanding.parse(text)
+    return parsed.understood and [i["intent"] for i in parsed.intents] == ["stop"]

@@ -1,0 +1,135 @@
+"""From a typed (or recognised) line to intents, tolerantly.
+
+1. Normalise: lower case, punctuation and filler sounds dropped.
+2. Parse with the grammar. A parse is understood with confidence 1.
+3. Otherwise correct words the grammar does not know with rapidfuzz
+   ("objct" -> "object") and parse again. Confidence is the weakest
+   correction's similarity; at or above `ACCEPT` the line is understood,
+   below it the reply is a question ("Did you mean 'add reach object'?"),
+   never a guess.
+4. Otherwise snap the whole line to the grammar's sentences: a close one is
+   asked about; else the reply suggests a few phrases and nothing changes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any, Iterable
+
+from rapidfuzz import fuzz, process
+
+from btuf.model import Tree
+from btuf.registry import SkillRegistry
+
+from .grammar import Grammar, normalise
+from .intents import Interpreter, NotMeaningful
+from .vocabulary import slots_for
+
+__all__ = ["Understanding", "Understood", "ACCEPT"]
+
+FILLERS = {"um", "uh", "uhm", "erm", "er", "hmm", "ah", "oh", "eh", "mm"}
+ACCEPT = 0.90  # corrections at least this similar are applied without asking
+WORD_CUTOFF = 70  # a word less similar than this to any grammar word is left alone
+ASK_SENTENCE = 85  # a whole-line match at least this close is asked about
+SUGGEST_SENTENCE = 55
+
+
+@dataclass
+class Understood:
+    understood: bool
+    intents: list[dict[str, Any]] = field(default_factory=list)
+    text: str = ""  # the words that were parsed (after corrections)
+    confidence: float = 0.0
+    corrections: list[tuple[str, str, float]] = field(default_factory=list)
+    suggestions: list[str] = field(default_factory=list)
+    question: str | None = None  # "Did you mean ...?" when unsure
+    problem: str | None = None  # it parsed, but cannot mean anything ("before step 2.1")
+
+    def to_json(self) -> dict[str, Any]:
+        data: dict[str, Any] = {"understood": self.understood, "intents": self.intents if self.understood else []}
+        if not self.understood:
+            data["suggestions"] = self.suggestions
+            if self.question:
+                data["question"] = self.question
+            if self.problem:
+                data["problem"] = self.problem
+        data["confidence"] = round(self.confidence, 3)
+        if self.corrections:
+            data["text"] = self.text
+        return data
+
+
+class Understanding:
+    """The parser for one skill registry and set of saved tree names."""
+
+    def __init__(self, registry: SkillRegistry, tree_names: Iterable[str] = ()) -> None:
+        self.registry = registry
+        self.grammar = Grammar.from_file(slots_for(registry, tree_names))
+        self.vocabulary = sorted(self.grammar.words())
+        self._known = set(self.vocabulary)
+
+    @cached_property
+    def sentences(self) -> list[str]:
+        """Example sentences of the language, for suggestions and for snapping speech."""
+        return self.grammar.sentences()
+
+    def parse(self, text: str, tree: Tree | None = None) -> Understood:
+        tokens = [t for t in normalise(text) if t not in FILLERS]
+        if not tokens:
+            return Understood(False, suggestions=self.examples())
+        result = self._parse_tokens(tokens, tree, 1.0, [])
+        if result is not None:
+            return result
+        corrected, corrections = self._correct(tokens)
+        if corrections:
+            confidence = min(score for _w, _c, score in corrections)
+            result = self._parse_tokens(corrected, tree, confidence, corrections)
+            if result is not None:
+                if confidence >= ACCEPT:
+                    return result
+                said = " ".join(corrected)
+                return Understood(False, text=said, confidence=confidence, corrections=corrections,
+                                  suggestions=[said], question=f"Did you mean '{said}'?")
+        return self._snap(" ".join(corrected if corrections else tokens), tree)
+
+    def _parse_tokens(self, tokens, tree, confidence, corrections) -> Understood | None:
+        match = self.grammar.parse(tokens)
+        if match is None:
+            return None
+        try:
+            intents = Interpreter(tree).utterance(match)
+        except NotMeaningful as problem:
+            return Understood(False, text=" ".join(tokens), problem=str(problem), suggestions=self.examples()[:3])
+        return Understood(True, intents, " ".join(tokens), confidence, corrections)
+
+    def _correct(self, tokens: list[str]) -> tuple[list[str], list[tuple[str, str, float]]]:
+        corrected, corrections = [], []
+        for token in tokens:
+            if token in self._known or token.isdigit():
+                corrected.append(token)
+                continue
+            best = process.extractOne(token, self.vocabulary, scorer=fuzz.ratio, score_cutoff=WORD_CUTOFF)
+            if best is None:
+                corrected.append(token)
+                continue
+            corrected.append(best[0])
+            corrections.append((token, best[0], best[1] / 100))
+        return corrected, corrections
+
+    def _snap(self, said: str, tree: Tree | None) -> Understood:
+        """The closest sentences of the grammar to a line that does not parse."""
+        matches = process.extract(said, self.sentences, scorer=fuzz.token_sort_ratio, limit=3,
+                                  score_cutoff=SUGGEST_SENTENCE)
+        suggestions = [m[0] for m in matches]
+        if matches and matches[0][1] >= ASK_SENTENCE:
+            best = matches[0][0]
+            parsed = self._parse_tokens(best.split(), tree, matches[0][1] / 100, [])
+            if parsed is not None and parsed.understood:
+                return Understood(False, text=best, confidence=matches[0][1] / 100, suggestions=suggestions,
+                                  question=f"Did you mean '{best}'?")
+        return Understood(False, text=said, suggestions=suggestions or self.examples()[:3])
+
+    def examples(self) -> list[str]:
+        return ["add reach object", "check if obstacle removed, otherwise remove obstacle", "remove step 3",
+                "the task is done when the object is placed on the table", "run it", "what can you do"]

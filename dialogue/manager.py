@@ -378,7 +378,12 @@ class DialogueManager:
         if report.outcome == "success":
             self.teaching = None
             via = "" if report.behaviour in (None, "main") else f", through {report.behaviour}"
-            turn.replies.append(f"Done: the task succeeded{via} ({timing}).")
+            ran = [s for s in report.executed if s != "Idler"]
+            if not ran:
+                turn.replies.append(f"Done: the task was already done{via}, so only the reset ran ({timing}).")
+            else:
+                steps = f"{len(ran)} step{'s' if len(ran) != 1 else ''} ran"
+                turn.replies.append(f"Done: the task succeeded{via} ({steps}, {timing}).")
         elif report.outcome == "stopped":
             turn.replies.append("Stopped. The arm is holding still.")
         else:

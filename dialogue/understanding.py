@@ -3,9 +3,9 @@
 1. Normalise: lower case, punctuation and filler sounds dropped.
 2. Parse with the grammar. A parse is understood with confidence 1.
 3. Otherwise correct words the grammar does not know with rapidfuzz
-   ("objct" -> "object") and parse again. Confidence is the weakest
-   correction's similarity; at or above `ACCEPT` the line is understood,
-   below it the reply is a question ("Did you mean 'add reach object'?"),
+   ("objct" -> "object") and parse again. A single slip (one edit in a word
+   of five letters or more, with no other word as close) is understood;
+   anything less certain is a question ("Did you mean 'add reach object'?"),
    never a guess.
 4. Otherwise snap the whole line to the grammar's sentences: a close one is
    asked about; else the reply suggests a few phrases and nothing changes.
@@ -18,6 +18,7 @@ from functools import cached_property
 from typing import Any, Iterable
 
 from rapidfuzz import fuzz, process
+from rapidfuzz.distance import OSA
 
 from btuf.model import Tree
 from btuf.registry import SkillRegistry
@@ -26,13 +27,17 @@ from .grammar import Grammar, normalise
 from .intents import Interpreter, NotMeaningful
 from .vocabulary import slots_for
 
-__all__ = ["Understanding", "Understood", "ACCEPT"]
+__all__ = ["Understanding", "Understood"]
 
 FILLERS = {"um", "uh", "uhm", "erm", "er", "hmm", "ah", "oh", "eh", "mm"}
-ACCEPT = 0.90  # corrections at least this similar are applied without asking
-WORD_CUTOFF = 70  # a word less similar than this to any grammar word is left alone
+WORD_CUTOFF = 65  # a word less similar than this to any grammar word is left alone
 ASK_SENTENCE = 85  # a whole-line match at least this close is asked about
 SUGGEST_SENTENCE = 55
+
+
+def _word_similarity(a: str, b: str, *, score_cutoff: float | None = None, **_: object) -> float:
+    """Typing errors as edits, where swapping two neighbours ("lfit" for "lift") is one edit (OSA)."""
+    return OSA.normalized_similarity(a, b) * 100
 
 
 @dataclass
@@ -81,12 +86,14 @@ class Understanding:
         result = self._parse_tokens(tokens, tree, 1.0, [])
         if result is not None:
             return result
-        corrected, corrections = self._correct(tokens)
+        corrected, corrections, sure = self._correct(tokens)
         if corrections:
-            confidence = min(score for _w, _c, score in corrections)
+            confidence = 1.0
+            for _word, _correction, score in corrections:
+                confidence *= score
             result = self._parse_tokens(corrected, tree, confidence, corrections)
             if result is not None:
-                if confidence >= ACCEPT:
+                if sure:
                     return result
                 said = " ".join(corrected)
                 return Understood(False, text=said, confidence=confidence, corrections=corrections,
@@ -103,19 +110,23 @@ class Understanding:
             return Understood(False, text=" ".join(tokens), problem=str(problem), suggestions=self.examples()[:3])
         return Understood(True, intents, " ".join(tokens), confidence, corrections)
 
-    def _correct(self, tokens: list[str]) -> tuple[list[str], list[tuple[str, str, float]]]:
-        corrected, corrections = [], []
+    def _correct(self, tokens: list[str]) -> tuple[list[str], list[tuple[str, str, float]], bool]:
+        """Unknown words replaced by the closest grammar words; and whether that is a sure thing."""
+        corrected, corrections, sure = [], [], True
         for token in tokens:
             if token in self._known or token.isdigit():
                 corrected.append(token)
                 continue
-            best = process.extractOne(token, self.vocabulary, scorer=fuzz.ratio, score_cutoff=WORD_CUTOFF)
-            if best is None:
+            best = process.extract(token, self.vocabulary, scorer=_word_similarity, score_cutoff=WORD_CUTOFF, limit=2)
+            if not best:
                 corrected.append(token)
                 continue
-            corrected.append(best[0])
-            corrections.append((token, best[0], best[1] / 100))
-        return corrected, corrections
+            word = best[0][0]
+            corrected.append(word)
+            corrections.append((token, word, best[0][1] / 100))
+            runner_up = OSA.distance(token, best[1][0]) if len(best) > 1 else 99
+            sure = sure and OSA.distance(token, word) == 1 and len(word) >= 5 and runner_up >= 2
+        return corrected, corrections, sure and len(corrections) == 1
 
     def _snap(self, said: str, tree: Tree | None) -> Understood:
         """The closest sentences of the grammar to a line that does not parse."""

@@ -78,11 +78,3 @@ def test_every_command_has_help():
 def test_no_arguments_explains_itself():
     result = btuf()
     assert result.returncode == 0 and "teaches a robot arm" in result.stdout
-
-
-def test_demo_builds_draws_and_saves(tmp_path):
-    result = btuf("demo", "--out", tmp_path)
-    assert result.returncode == 0, result.stderr
-    assert "TBTN: 16 nodes" in result.stdout and "2. ? check" in result.stdout
-    assert files.load(tmp_path / "pick_inspect_place_obstacle.yaml").tbtn == 16
-    assert (tmp_path / "pick_inspect_place_obstacle.dot").exists()

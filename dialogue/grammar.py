@@ -391,16 +391,20 @@ class Grammar:
         memo[key] = results
         return results
 
-    def _repeat(self, node: Rep, tokens, pos, memo):
-        levels = [[(pos, ())]]
-        while True:
-            following = [(end, kids + more) for start, kids in levels[-1]
-                         for end, more in self._match(node.item, tokens, start, memo) if end > start]
-            if not following or len(levels) > len(tokens):
-                break
-            levels.append(following)
-        ordered = [r for level in reversed(levels[node.minimum:]) for r in level]  # most items first
-        return ordered
+    def _repeat(self, node: Rep, tokens, pos, memo, done: int = 0):
+        """Greedy with backtracking, like a regular expression: each item as long as it can be, then more items."""
+        key = (id(node), pos, min(done, node.minimum))
+        if key in memo:
+            return memo[key]
+        memo[key] = []
+        results = []
+        for end, kids in self._match(node.item, tokens, pos, memo):
+            if end > pos:
+                results.extend((last, kids + more) for last, more in self._repeat(node, tokens, end, memo, done + 1))
+        if done >= node.minimum:
+            results.append((pos, ()))
+        memo[key] = results
+        return results
 
     # -- vocabulary and exports ------------------------------------------------------------
 

@@ -73,7 +73,7 @@ skills:
     description: The object was inspected while lifted from the table.
   - id: ObjectPlacedOnTable
     kind: condition
-    spoken: [object placed, object placed on table, the object is placed on the table, the object placed on the table]
+    spoken: [object placed, object placed on table, the object is placed on the table, the object placed on the table, the object is placed, the object is back on the table]
     description: The object rests on the table, released, after it was inspected.
   - id: ArmBlockedByTable
     kind: condition

@@ -19,6 +19,7 @@ from .guided import (
     goal_conditions,
     is_chain,
     make_chain,
+    plural,
     step_address,
     steps_node,
     with_goal_conditions,
@@ -170,7 +171,7 @@ def _insertion(tree: Tree, at: Position, behaviour_index: int, registry: SkillRe
         if not 1 <= at.n <= count + 1:
             where = f"in {step_address(prefix)}" if prefix else "in the tree"
             raise EditError(
-                f"There is no position {at.n} {where}: there are {count} steps, so positions 1 to {count + 1}."
+                f"There is no position {at.n} {where}: it has {plural(count, 'step')}, so positions 1 to {count + 1}."
             )
         return owner, at.n - 1, prefix
     if isinstance(at, (Before, After)):

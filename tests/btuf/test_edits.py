@@ -71,7 +71,7 @@ class TestAddAction:
         assert step_skills(tree) == [FREE, REACH, GRASP, LIFT, PLACE]
 
     def test_position_past_the_end_is_refused(self, phase1, registry):
-        with pytest.raises(EditError, match="There is no position 9 in the tree: there are 6 steps, so positions 1 to 7"):
+        with pytest.raises(EditError, match="There is no position 9 in the tree: it has 6 steps, so positions 1 to 7"):
             apply(phase1, AddAction(GRASP, at=Index(9)), registry)
 
     def test_condition_is_not_an_action(self, registry):

@@ -17,6 +17,7 @@ test: bootstrap
 bench: bootstrap
 	$(VENV)/bin/python tests/benchmarks/bench_core.py
 	$(VENV)/bin/python tests/benchmarks/bench_skills.py
+	$(VENV)/bin/python tests/benchmarks/bench_dialogue.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .hypothesis

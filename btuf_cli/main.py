@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import tempfile
 import traceback
@@ -161,6 +162,7 @@ def _parser() -> argparse.ArgumentParser:
     from . import talk
 
     talk.add_commands(commands)
+    talk.add_grammar(commands)
     talk.add_demo(commands)
     return parser
 
@@ -180,6 +182,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("btuf: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader went away (`btuf grammar | head`): nothing more to say
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_OK
     except Exception as exc:  # never a traceback for the user; keep it for a bug report
         log = Path(tempfile.gettempdir()) / "btuf-last-error.txt"
         try:

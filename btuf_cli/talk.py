@@ -95,10 +95,12 @@ def _print_turn(line, turn) -> None:
         print("\n".join(f"    {row}" for row in turn.tree_text.splitlines()))
     if turn.picture:
         print(f"  (picture: {turn.picture})")
+    sys.stdout.flush()
 
 
 def run_transcript(path: str | Path, *, scenario: str, seed: int, store: TreeStore, session: Path,
-                   start=None, gui: bool = False, registry=None, echo: bool = False, narrate=None):
+                   start=None, gui: bool = False, registry=None, echo: bool = False, narrate=None,
+                   resume: bool = False):
     narrate = narrate or ((lambda line: print(f"    {line}", flush=True)) if echo else None)
     """Replay one transcript in a fresh session; returns (manager, result)."""
     from dialogue.manager import DialogueManager
@@ -106,7 +108,7 @@ def run_transcript(path: str | Path, *, scenario: str, seed: int, store: TreeSto
 
     registry = registry or _registry()
     lines = read_transcript(path)
-    if session.exists():
+    if session.exists() and not resume:
         shutil.rmtree(session)  # a replay starts from nothing, whatever ran there before
     manager = DialogueManager(registry, session, store=store, world_factory=_world_factory(scenario, seed, gui),
                               start=start, narrate=narrate)
@@ -125,7 +127,8 @@ def cmd_replay(args: argparse.Namespace) -> int:
     stem = Path(args.transcript).stem
     session = Path(args.session) if args.session else Path("out") / "replay" / stem
     manager, result = run_transcript(args.transcript, scenario=args.scenario, seed=args.seed, store=store,
-                                     session=session, start=start, registry=registry, echo=not args.json)
+                                     session=session, start=start, registry=registry, echo=not args.json,
+                                     resume=args.resume)
     tree_path = files.save(manager.tree, Path(args.out) if args.out else session / "final.yaml")
     report = _session_report(manager, result, tree_path, args.transcript, args.scenario)
     if args.json:
@@ -319,9 +322,35 @@ def add_commands(commands) -> None:
     rep.add_argument("--store", help="folder for saved trees (default: your data folder)")
     rep.add_argument("--session", help="folder for the session's journal and pictures (default: out/replay/NAME)")
     rep.add_argument("--out", help="where to write the final tree (default: in the session folder)")
+    rep.add_argument("--resume", action="store_true", help="continue the session in --session (after a crash, say)")
     rep.add_argument("--check", action="store_true", help="check the '<' expected replies")
     rep.add_argument("--json", action="store_true", help="print the session report as JSON")
     rep.set_defaults(func=cmd_replay)
+
+
+def cmd_grammar(args: argparse.Namespace) -> int:
+    """Print the grammar with its slots filled: as JSGF (for PocketSphinx) or as a phrase list (for Vosk)."""
+    from dialogue.understanding import Understanding
+
+    store = TreeStore(args.store) if args.store else TreeStore()
+    grammar = Understanding(_registry(), store.names()).grammar
+    if args.phrases:
+        print(json.dumps([*grammar.sentences(), "[unk]"]))
+    elif args.words:
+        print("\n".join(sorted(grammar.words())))
+    else:
+        print(grammar.to_jsgf(), end="")
+    return EXIT_OK
+
+
+def add_grammar(commands) -> None:
+    grammar = commands.add_parser("grammar", help="print the grammar as JSGF or a phrase list", description=cmd_grammar.__doc__)
+    kind = grammar.add_mutually_exclusive_group()
+    kind.add_argument("--jsgf", action="store_true", help="JSGF with every slot written out (the default)")
+    kind.add_argument("--phrases", action="store_true", help="a JSON list of sentences plus [unk], for Vosk")
+    kind.add_argument("--words", action="store_true", help="every word the grammar uses, one per line")
+    grammar.add_argument("--store", help="folder of saved trees (their names can be said)")
+    grammar.set_defaults(func=cmd_grammar)
 
 
 def add_demo(commands) -> None:

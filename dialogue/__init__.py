@@ -1,4 +1,8 @@
-"""The language side of BTUF: grammar, dialogue manager and speech.
+"""The language side of BTUF: the grammar, understanding, the dialogue manager, transcripts.
 
-Nothing here yet: the dialogue arrives with issue 4 and speech with issue 5.
+`grammar` reads grammars/btuf.jsgf; `vocabulary` fills its slots from the
+skill registry and tree store; `intents` gives parses their meaning;
+`understanding` is the tolerant parser; `manager` is the dialogue as a state
+machine; `transcript` replays sessions; `speaker` speaks replies when it can.
+Speech recognition arrives with issue 5.
 """

@@ -156,3 +156,25 @@ def test_the_tree_file_from_a_session_loads_back(tmp_path):
     manager.handle("add free arm, reach object and grasp object")
     path = files.save(manager.tree, tmp_path / "out.yaml")
     assert files.load(path).tbtn == manager.tree.tbtn == 10
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+GARBLE = ["add", "reach", "objct", "remove", "step", "9", "undo", "zap", "check", "if", "otherwise", "the", "move",
+          "to", "position", "banana", "grasp", "save", "as", "load", "new", "tree", "yes", "no", ",", "?"]
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.one_of(st.text(max_size=30), st.lists(st.sampled_from(GARBLE), max_size=10).map(" ".join)),
+                min_size=1, max_size=6))
+def test_fuzz_lines_always_get_a_reply_and_change_nothing_unless_understood(tmp_path_factory, lines):
+    manager = manager_for(tmp_path_factory.mktemp("fuzz"))
+    for line in lines:
+        before = manager.tree
+        parsed = manager.understanding.parse(line, before)
+        turn = manager.handle(line)
+        assert turn.reply  # always an answer
+        if manager.tree != before:
+            # only a command that was understood (or a "yes" to a question) changes the tree
+            assert parsed.understood

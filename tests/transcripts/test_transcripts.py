@@ -57,3 +57,26 @@ def test_stop_halts_the_run_within_a_tick(tmp_path, registry):
     stopped = manager.run_reports[0]
     assert stopped.outcome == "stopped" and stopped.ticks <= 1
     assert [line.text for line, _turn in result.turns][:2] == ["run it", "stop"]
+
+
+def test_crash_and_recovery(tmp_path):
+    """A replay killed with SIGKILL after its last acknowledged edit, then resumed in the same session."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    common = ["--session", str(tmp_path / "session"), "--store", str(tmp_path / "store")]
+    command = [sys.executable, "-m", "btuf_cli", "replay"]
+    process = subprocess.Popen([*command, str(HERE / "crash" / "before.txt"), *common], stdout=subprocess.PIPE, text=True)
+    seen, deadline = "", time.time() + 60
+    while "Added 'lift object' as step 4." not in seen and time.time() < deadline:
+        seen += process.stdout.readline()
+    os.kill(process.pid, signal.SIGKILL)
+    process.wait(timeout=30)
+    assert "Added 'lift object' as step 4." in seen
+    resumed = subprocess.run([*command, str(HERE / "crash" / "after.txt"), *common, "--resume", "--check"],
+                             capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stdout + resumed.stderr
+    assert "Checked 4 expected replies: all matched." in resumed.stdout

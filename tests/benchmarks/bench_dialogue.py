@@ -1,0 +1,83 @@
+"""Dialogue benchmark: the transcripts of tests/transcripts through the dialogue manager.
+
+Run with `make bench` (or `.venv/bin/python tests/benchmarks/bench_dialogue.py`).
+Reports, for every typed line that did not run the arm, the time from the
+line to its reply with the tree's picture rendered (p50, p95, max), and the
+teaching effort of the thesis's phases (AC, turns, TBTN). Asserts nothing.
+Targets (issue 4): p95 < 150 ms; phase 1 in <= 2 AC, phase 2 in 1 AC;
+TBTN <= 13 and <= 17.
+"""
+
+from __future__ import annotations
+
+import shlex
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+from btuf import TreeStore, files  # noqa: E402
+from dialogue.manager import DialogueManager  # noqa: E402
+from dialogue.transcript import read_transcript, replay  # noqa: E402
+from skills import load_registry  # noqa: E402
+from skills.world import SimWorld  # noqa: E402
+
+TRANSCRIPTS = ROOT / "tests" / "transcripts"
+
+
+def percentile(values: list[float], p: float) -> float:
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, round(p / 100 * (len(ordered) - 1)))]
+
+
+def main() -> None:
+    registry = load_registry(plugins=False)
+    latencies: list[float] = []
+    drawn: list[float] = []  # turns that rendered a picture
+    phases = {}
+    with tempfile.TemporaryDirectory() as scratch:
+        for round_ in range(3):
+            for path in sorted(TRANSCRIPTS.glob("*.txt")):
+                words = shlex.split(path.read_text().splitlines()[0].removeprefix("# replay:"))
+                opts = {words[i].lstrip("-"): words[i + 1] for i in range(0, len(words), 2)}
+                start = files.load(ROOT / opts["tree"], registry) if "tree" in opts else None
+                folder = Path(scratch) / f"{round_}-{path.stem}"
+                manager = DialogueManager(registry, folder / "session", store=TreeStore(folder / "store"), start=start,
+                                          world_factory=lambda: SimWorld(opts.get("scenario", "base")))
+                timed = []
+                original = manager.handle
+
+                def handle(said, original=original, timed=timed):
+                    started = time.perf_counter()
+                    turn = original(said)
+                    if not turn.run_reports:
+                        timed.append(time.perf_counter() - started)
+                        if turn.picture:
+                            drawn.append(timed[-1])
+                    return turn
+
+                manager.handle = handle
+                replay(manager, read_transcript(path))
+                manager.close()
+                latencies.extend(timed)
+                if path.stem in ("phase1", "phase2"):
+                    phases[path.stem] = manager.summary()
+    ms = [v * 1000 for v in latencies]
+    print(f"Typed line -> reply and updated picture, {len(ms)} turns without a run (3 rounds of {len(list(TRANSCRIPTS.glob('*.txt')))} transcripts):")
+    print(f"  p50 {percentile(ms, 50):.1f} ms, p95 {percentile(ms, 95):.1f} ms, max {max(ms):.1f} ms, "
+          f"mean {statistics.mean(ms):.1f} ms (target p95 < 150 ms)")
+    pictured = [v * 1000 for v in drawn]
+    print(f"  of which {len(pictured)} redrew the tree: p50 {percentile(pictured, 50):.1f} ms, "
+          f"p95 {percentile(pictured, 95):.1f} ms, max {max(pictured):.1f} ms")
+    for name, target_ac, target_tbtn in (("phase1", 2, 13), ("phase2", 1, 17)):
+        s = phases[name]
+        print(f"  {name}: AC {s['ac']} (target <= {target_ac}; thesis BTUF {9.3 if name == 'phase1' else 1.8}), "
+              f"turns {s['turns']}, TBTN {s['tbtn']} (target <= {target_tbtn}), runs {s['runs']}, last run {s['outcome']}")
+
+
+if __name__ == "__main__":
+    main()

@@ -32,7 +32,7 @@ def _negations(phrase: str) -> list[str]:
     words = phrase.split()
     if "is" in words:
         i = words.index("is")
-        return [" ".join(words[: i + 1] + ["not"] + words[i + 1:]), " ".join(words[:i] + ["isnt"] + words[i + 1:])]
+        return [" ".join(words[: i + 1] + ["not"] + words[i + 1:])]
     if len(words) >= 2:
         return [" ".join(words[:-1] + ["not"] + words[-1:]), " ".join(words[:-1] + ["is", "not"] + words[-1:])]
     return [f"not {phrase}"]

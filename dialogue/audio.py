@@ -1,0 +1,82 @@
+"""Audio in: WAV files at any rate and channel count, as 16 kHz mono 16-bit samples.
+
+Recognisers want 16 kHz mono. This reads PCM WAV (8, 16, 24 or 32 bit; any
+rate; any channels), mixes down to mono and resamples with linear
+interpolation after a simple low-pass, which is plenty for speech.
+"""
+
+from __future__ import annotations
+
+import wave
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from btuf import BTUFError
+
+__all__ = ["AudioError", "Audio", "read_wav", "RATE"]
+
+RATE = 16000
+MAX_SECONDS = 120  # a spoken command is a few seconds; longer files are refused, not read into memory
+
+
+class AudioError(BTUFError):
+    """An audio file that cannot be used, said in words."""
+
+
+@dataclass(frozen=True)
+class Audio:
+    samples: np.ndarray  # int16, mono, 16 kHz
+    source_rate: int
+    source_channels: int
+
+    @property
+    def seconds(self) -> float:
+        return len(self.samples) / RATE
+
+    def to_bytes(self) -> bytes:
+        return self.samples.astype("<i2").tobytes()
+
+
+def read_wav(path: str | Path) -> Audio:
+    path = Path(path)
+    if not path.is_file():
+        raise AudioError(f"There is no audio file {path}.")
+    try:
+        with wave.open(str(path), "rb") as handle:
+            channels, width, rate, frames = handle.getnchannels(), handle.getsampwidth(), handle.getframerate(), handle.getnframes()
+            if rate <= 0 or channels <= 0:
+                raise AudioError(f"{path} has no usable sample rate or channels.")
+            if frames > MAX_SECONDS * rate:
+                raise AudioError(f"{path} is longer than {MAX_SECONDS} seconds; a command is a few seconds.")
+            raw = handle.readframes(frames)
+    except (wave.Error, EOFError) as exc:
+        raise AudioError(f"{path} is not a PCM WAV file ({exc}).") from None
+    data = _to_float(raw, width, path).reshape(-1, channels).mean(axis=1)
+    return Audio(_resample(data, rate), rate, channels)
+
+
+def _to_float(raw: bytes, width: int, path: Path) -> np.ndarray:
+    if width == 1:
+        return (np.frombuffer(raw, dtype=np.uint8).astype(np.float32) - 128) * 256
+    if width == 2:
+        return np.frombuffer(raw, dtype="<i2").astype(np.float32)
+    if width == 3:
+        bytes3 = np.frombuffer(raw, dtype=np.uint8).reshape(-1, 3).astype(np.int32)
+        value = bytes3[:, 0] | (bytes3[:, 1] << 8) | (bytes3[:, 2] << 16)
+        value = np.where(value & 0x800000, value - 0x1000000, value)
+        return value.astype(np.float32) / 256
+    if width == 4:
+        return np.frombuffer(raw, dtype="<i4").astype(np.float32) / 65536
+    raise AudioError(f"{path} uses {width * 8}-bit samples, which I cannot read.")
+
+
+def _resample(data: np.ndarray, rate: int) -> np.ndarray:
+    if rate != RATE and len(data):
+        if rate > RATE:  # a moving average against aliasing before dropping samples
+            taps = max(1, round(rate / RATE))
+            data = np.convolve(data, np.ones(taps) / taps, mode="same")
+        count = max(1, round(len(data) * RATE / rate))
+        data = np.interp(np.linspace(0, len(data) - 1, count), np.arange(len(data)), data)
+    return np.clip(np.round(data), -32768, 32767).astype(np.int16)

@@ -1,0 +1,62 @@
+"""The PocketSphinx adapter: it starts on the grammar, and what it hears is a sentence of the grammar.
+
+Accuracy is not asserted here: that is what the speech benchmark measures (issue 5).
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+
+import pytest
+
+from dialogue.audio import read_wav
+from dialogue.grammar import normalise
+from dialogue.recognition import PocketSphinxRecognizer
+from dialogue.understanding import Understanding
+
+needs_espeak = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng makes the test audio; it is not installed")
+
+
+@pytest.fixture(scope="module")
+def understanding(registry):
+    return Understanding(registry)
+
+
+@pytest.fixture(scope="module")
+def recognizer(understanding):
+    return PocketSphinxRecognizer(understanding.grammar)
+
+
+def test_every_grammar_word_is_in_the_dictionary(recognizer):
+    assert recognizer.unknown_words == []
+
+
+@needs_espeak
+@pytest.mark.parametrize("said", ["undo", "run it", "check if obstacle removed otherwise remove obstacle"])
+def test_what_it_hears_is_in_the_grammar(tmp_path, understanding, recognizer, said):
+    wav = tmp_path / "said.wav"
+    subprocess.run(["espeak-ng", "-v", "en-us", "-s", "150", "-w", str(wav), said], check=True)
+    heard = recognizer.recognise(read_wav(wav))
+    assert heard.text, "the decoder heard nothing"
+    assert understanding.grammar.parse(normalise(heard.text)) is not None
+    assert 0.0 <= heard.confidence <= 1.0
+
+
+def test_silence_is_heard_as_nothing_or_a_sentence(understanding, recognizer):
+    import numpy as np
+
+    from dialogue.audio import Audio
+
+    heard = recognizer.recognise(Audio(np.zeros(16000, dtype=np.int16), 16000, 1))
+    assert heard.text == "" or understanding.grammar.parse(normalise(heard.text)) is not None
+
+
+def test_words_the_dictionary_lacks_are_reported_and_left_out():
+    from btuf import SkillKind, SkillSpec
+    from skills import load_registry
+
+    registry = load_registry(plugins=False)
+    registry.register(SkillSpec("Zorblax", SkillKind.ACTION, "zorblax the cube", ("zorblax the cube", "spin the cube")))
+    recognizer = PocketSphinxRecognizer(Understanding(registry).grammar)
+    assert recognizer.unknown_words == ["zorblax"]  # named, not silently dropped; "spin the cube" stays speakable

@@ -20,7 +20,7 @@ import py_trees
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from btuf import AddAction, AddChain, AddCondition, Remove, Runner, Step, apply, apply_all, build, new_tree, render, text_tree  # noqa: E402
+from btuf import AddAction, AddChain, AddCondition, Remove, Runner, Step, apply, build, new_tree, render, text_tree  # noqa: E402
 from btuf.execution import is_reactive  # noqa: E402
 from btuf.model import Kind  # noqa: E402
 from skills import load_registry  # noqa: E402

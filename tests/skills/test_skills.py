@@ -8,7 +8,7 @@ import pytest
 from py_trees.common import Status
 
 from skills.facts import fact
-from skills.world import IDLE_POSITION, SimWorld
+from skills.world import IDLE_POSITION
 
 from .conftest import run_skill
 

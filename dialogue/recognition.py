@@ -6,12 +6,20 @@ that `dialogue.grammar` writes, so what it hears is always a sentence of
 the grammar (or nothing); words its dictionary lacks are reported when it
 starts, never silently dropped.
 
-Still to come (issue 5): the Vosk backend, calibrated confidences, and
-confirmations for uncertain commands.
+The Vosk backend takes the grammar's phrase list (with ``[unk]`` when the
+model has it) through ``KaldiRecognizer(model, rate, grammar)``. Only models
+with a dynamic graph (``graph/HCLr.fst`` and ``graph/Gr.fst``) honour a
+runtime grammar; a model with a fixed ``HCLG.fst`` would silently decode
+its whole vocabulary, so it is refused. Words the model does not know are
+listed when it starts, and the phrases that use them are left out.
+
+Still to come (issue 5): calibrated confidences and the speech benchmark.
 """
 
 from __future__ import annotations
 
+import json
+import os
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,7 +30,7 @@ from btuf import BTUFError
 from .audio import Audio
 from .grammar import Grammar
 
-__all__ = ["Hypothesis", "Recognizer", "RecognitionError", "PocketSphinxRecognizer"]
+__all__ = ["Hypothesis", "Recognizer", "RecognitionError", "PocketSphinxRecognizer", "VoskRecognizer", "vosk_model_dir"]
 
 
 class RecognitionError(BTUFError):
@@ -69,6 +77,75 @@ class PocketSphinxRecognizer:
         if hyp is None or not hyp.hypstr:
             return Hypothesis("", 0.0)
         return Hypothesis(hyp.hypstr, float(hyp.prob))
+
+
+def vosk_model_dir(given: str | os.PathLike[str] | None = None) -> Path:
+    """The Vosk model to use: `given`, else $BTUF_VOSK_MODEL."""
+    chosen = given or os.environ.get("BTUF_VOSK_MODEL")
+    if not chosen:
+        raise RecognitionError(
+            "Vosk needs a model: give --vosk-model DIR or set BTUF_VOSK_MODEL. English models with a "
+            "dynamic graph (for example vosk-model-small-en-us-0.15) are at https://alphacephei.com/vosk/models."
+        )
+    return Path(chosen)
+
+
+class VoskRecognizer:
+    """Vosk (Kaldi) with a runtime phrase list. `phrases` are the sentences it should expect."""
+
+    CHUNK = 4000  # samples fed at a time (a quarter second), as a microphone would
+
+    def __init__(self, model_dir: str | os.PathLike[str], phrases: list[str]) -> None:
+        model_dir = Path(model_dir)
+        if not (model_dir / "am" / "final.mdl").is_file():
+            raise RecognitionError(f"{model_dir} is not a Vosk model (there is no am/final.mdl).")
+        graph = model_dir / "graph"
+        if not ((graph / "HCLr.fst").is_file() and (graph / "Gr.fst").is_file()):
+            raise RecognitionError(
+                f"The Vosk model in {model_dir} has a fixed graph, so it cannot take BTUF's grammar and would "
+                "hear any words at all. Use a model with a dynamic graph (graph/HCLr.fst and graph/Gr.fst), "
+                "such as the 'small' or '-lgraph' models."
+            )
+        try:
+            import vosk
+        except ImportError:
+            raise RecognitionError("Vosk is not installed (pip install vosk).") from None
+        vosk.SetLogLevel(-1)
+        self._vosk = vosk
+        self.model = vosk.Model(str(model_dir))
+        words = sorted({w for phrase in phrases for w in phrase.split()})
+        self.unknown_words = [w for w in words if self.model.vosk_model_find_word(w) < 0]
+        unknown = set(self.unknown_words)
+        self.phrases = [p for p in phrases if not unknown.intersection(p.split())]
+        if not self.phrases:
+            raise RecognitionError(f"The Vosk model in {model_dir} knows none of the words of the grammar.")
+        self.has_unk = self.model.vosk_model_find_word("[unk]") >= 0
+        self.grammar = json.dumps(self.phrases + (["[unk]"] if self.has_unk else []), ensure_ascii=False)
+
+    def stream(self):
+        recognizer = self._vosk.KaldiRecognizer(self.model, 16000, self.grammar)
+        recognizer.SetWords(True)
+        return recognizer
+
+    def recognise(self, audio: Audio, on_partial=None) -> Hypothesis:
+        """Decode `audio` in microphone-sized chunks; `on_partial(text)` hears the partial results."""
+        recognizer = self.stream()
+        data = audio.to_bytes()
+        pieces: list[dict] = []
+        for start in range(0, len(data), self.CHUNK * 2):
+            if recognizer.AcceptWaveform(data[start:start + self.CHUNK * 2]):
+                pieces.append(json.loads(recognizer.Result()))
+            elif on_partial is not None:
+                on_partial(json.loads(recognizer.PartialResult()).get("partial", ""))
+        pieces.append(json.loads(recognizer.FinalResult()))
+        words = [w for piece in pieces for w in piece.get("result", [])]
+        text = " ".join(w["word"] for w in words)
+        if not words:
+            return Hypothesis("", 0.0)
+        confidence = min(float(w.get("conf", 0.0)) for w in words)
+        if any(w["word"] == "[unk]" for w in words):
+            confidence = 0.0  # out-of-grammar speech
+        return Hypothesis(text, confidence)
 
 
 _DICTIONARY: set[str] | None = None

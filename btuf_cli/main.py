@@ -163,6 +163,7 @@ def _parser() -> argparse.ArgumentParser:
 
     talk.add_commands(commands)
     talk.add_grammar(commands)
+    talk.add_transcribe(commands)
     talk.add_demo(commands)
     return parser
 

@@ -85,10 +85,12 @@ def _session_report(manager, result, tree_path: Path, transcript: str, scenario:
 
 
 def _print_input(line) -> None:
-    print(f"> {line.text}", flush=True)
+    print(f"> {'@' + Path(line.text).name if line.kind == 'audio' else line.text}", flush=True)
 
 
 def _print_turn(line, turn) -> None:
+    if turn.heard is not None:
+        print(f"  (heard: '{turn.heard}')")
     for reply in turn.replies:
         print(f"  {reply}")
     if turn.changed and turn.tree_text:
@@ -98,9 +100,26 @@ def _print_turn(line, turn) -> None:
     sys.stdout.flush()
 
 
+def _listener(manager, asr: str, vosk_model: str | None):
+    """For audio lines: a function from a WAV path to what was heard (the recogniser is built once, when needed)."""
+    from dialogue.audio import read_wav
+    from dialogue.listening import listen
+    from dialogue.recognition import make_recognizer
+
+    recognizer = None
+
+    def hear(path: str):
+        nonlocal recognizer
+        if recognizer is None:
+            recognizer = make_recognizer(asr, manager.understanding, vosk_model)
+        return listen(recognizer, manager.understanding, read_wav(path), manager.tree)
+
+    return hear
+
+
 def run_transcript(path: str | Path, *, scenario: str, seed: int, store: TreeStore, session: Path,
                    start=None, gui: bool = False, registry=None, echo: bool = False, narrate=None,
-                   resume: bool = False):
+                   resume: bool = False, asr: str = "pocketsphinx", vosk_model: str | None = None):
     narrate = narrate or ((lambda line: print(f"    {line}", flush=True)) if echo else None)
     """Replay one transcript in a fresh session; returns (manager, result)."""
     from dialogue.manager import DialogueManager
@@ -113,7 +132,8 @@ def run_transcript(path: str | Path, *, scenario: str, seed: int, store: TreeSto
     manager = DialogueManager(registry, session, store=store, world_factory=_world_factory(scenario, seed, gui),
                               start=start, narrate=narrate)
     try:
-        result = replay(manager, lines, on_input=_print_input if echo else None, on_turn=_print_turn if echo else None)
+        result = replay(manager, lines, on_input=_print_input if echo else None, on_turn=_print_turn if echo else None,
+                        listen=_listener(manager, asr, vosk_model))
     finally:
         manager.close()
     return manager, result
@@ -128,7 +148,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
     session = Path(args.session) if args.session else Path("out") / "replay" / stem
     manager, result = run_transcript(args.transcript, scenario=args.scenario, seed=args.seed, store=store,
                                      session=session, start=start, registry=registry, echo=not args.json,
-                                     resume=args.resume)
+                                     resume=args.resume, asr=args.asr, vosk_model=args.vosk_model)
     tree_path = files.save(manager.tree, Path(args.out) if args.out else session / "final.yaml")
     report = _session_report(manager, result, tree_path, args.transcript, args.scenario)
     if args.json:
@@ -323,9 +343,41 @@ def add_commands(commands) -> None:
     rep.add_argument("--session", help="folder for the session's journal and pictures (default: out/replay/NAME)")
     rep.add_argument("--out", help="where to write the final tree (default: in the session folder)")
     rep.add_argument("--resume", action="store_true", help="continue the session in --session (after a crash, say)")
+    _add_asr_options(rep)
     rep.add_argument("--check", action="store_true", help="check the '<' expected replies")
     rep.add_argument("--json", action="store_true", help="print the session report as JSON")
     rep.set_defaults(func=cmd_replay)
+
+
+def _add_asr_options(parser) -> None:
+    parser.add_argument("--asr", choices=("pocketsphinx", "vosk"), default="pocketsphinx",
+                        help="the recogniser for audio (default: pocketsphinx, built in)")
+    parser.add_argument("--vosk-model", metavar="DIR", help="a Vosk model folder (default: $BTUF_VOSK_MODEL)")
+
+
+def cmd_transcribe(args: argparse.Namespace) -> int:
+    """Recognise WAV files with the grammar: one JSON line per file (DESIGN.md §6)."""
+    from dialogue.audio import AudioError, read_wav
+    from dialogue.listening import decide
+    from dialogue.recognition import make_recognizer
+    from dialogue.understanding import Understanding
+
+    store = TreeStore(args.store) if args.store else TreeStore()
+    understanding = Understanding(_registry(), store.names())
+    recognizer = make_recognizer(args.asr, understanding, args.vosk_model)
+    status = EXIT_OK
+    for path in args.wav:
+        try:
+            hypothesis = recognizer.recognise(read_wav(path))
+        except AudioError as error:
+            print(json.dumps({"file": path, "error": error.message}), flush=True)
+            status = EXIT_ERROR
+            continue
+        heard = decide(hypothesis, understanding)
+        print(json.dumps({"file": path, "text": hypothesis.text, "confidence": round(hypothesis.confidence, 4),
+                          "intents": heard.intents, "understood_as": heard.text, "decision": heard.decision}),
+              flush=True)
+    return status
 
 
 def cmd_grammar(args: argparse.Namespace) -> int:
@@ -341,6 +393,15 @@ def cmd_grammar(args: argparse.Namespace) -> int:
     else:
         print(grammar.to_jsgf(), end="")
     return EXIT_OK
+
+
+def add_transcribe(commands) -> None:
+    transcribe = commands.add_parser("transcribe", help="recognise WAV files", description=cmd_transcribe.__doc__)
+    transcribe.add_argument("wav", nargs="+", help="WAV files (any rate and channels)")
+    _add_asr_options(transcribe)
+    transcribe.add_argument("--store", help="folder of saved trees (their names can be said)")
+    transcribe.add_argument("--json", action="store_true", help="one JSON line per file (the only output form)")
+    transcribe.set_defaults(func=cmd_transcribe)
 
 
 def add_grammar(commands) -> None:

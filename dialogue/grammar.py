@@ -430,12 +430,21 @@ class Grammar:
             found |= slot.words()
         return found
 
-    def to_jsgf(self, name: str = "btuf") -> str:
-        """The grammar as JSGF with every slot written out, for PocketSphinx."""
+    def to_jsgf(self, name: str = "btuf", leave_out: tuple[str, ...] = ()) -> str:
+        """The grammar as JSGF with every slot written out, for PocketSphinx.
+
+        `leave_out` names rules to drop wherever they are optional (the
+        politeness around commands, say), for a leaner speech grammar.
+        """
         lines = ["#JSGF V1.0;", "", f"grammar {name};", ""]
         for rule, expansion in self.rules.items():
+            if rule in leave_out:
+                continue
+            pruned = _prune(expansion, set(leave_out))
+            if pruned is None:
+                raise GrammarError(f"leaving out {', '.join(leave_out)} leaves nothing of <{rule}>")
             prefix = "public " if rule == self.top else ""
-            lines.append(f"{prefix}<{rule}> = {_jsgf(expansion)};")
+            lines.append(f"{prefix}<{rule}> = {_jsgf(pruned)};")
         for slot_name, slot in self.slots.items():
             sentences = sorted(set(slot.sentences()))
             lines.append(f"<{slot_name}> = {' | '.join(sentences) if sentences else '<VOID>'};")
@@ -486,6 +495,38 @@ class Grammar:
         for option in command.options if isinstance(command, Alt) else (command,):
             out.extend(" ".join(generate(option, 0)) for _ in range(per_command))
         return list(dict.fromkeys(s for s in out if s))
+
+
+def _prune(node, leave_out: set[str]):
+    """`node` without references to `leave_out`; None when nothing is left that must match."""
+    if isinstance(node, Ref):
+        return None if node.name in leave_out else node
+    if isinstance(node, Word):
+        return node
+    if isinstance(node, Opt):
+        inner = _prune(node.item, leave_out)
+        return Opt(inner) if inner is not None else _EMPTY
+    if isinstance(node, Rep):
+        inner = _prune(node.item, leave_out)
+        if inner is None or inner is _EMPTY:
+            return _EMPTY if node.minimum == 0 else None
+        return Rep(inner, node.minimum)
+    if isinstance(node, Seq):
+        items = []
+        for item in node.items:
+            pruned = _prune(item, leave_out)
+            if pruned is None:
+                return None
+            if pruned is not _EMPTY:
+                items.append(pruned)
+        return Seq(tuple(items)) if len(items) > 1 else (items[0] if items else _EMPTY)
+    if isinstance(node, Alt):
+        options = [o for o in (_prune(o, leave_out) for o in node.options) if o is not None and o is not _EMPTY]
+        return Alt(tuple(options)) if len(options) > 1 else (options[0] if options else None)
+    return node
+
+
+_EMPTY = Seq(())  # what is left of an optional part that was left out
 
 
 def _jsgf(node) -> str:

@@ -60,14 +60,18 @@ class Turn:
     tree_text: str | None = None
     picture: str | None = None
     run_reports: list[RunReport] = field(default_factory=list)
+    heard: str | None = None  # for spoken inputs: the recogniser's words
 
     @property
     def reply(self) -> str:
         return " ".join(self.replies)
 
     def to_json(self) -> dict[str, Any]:
-        return {"said": self.said, "reply": self.reply, "changed": self.changed, "intents": self.intents,
+        data = {"said": self.said, "reply": self.reply, "changed": self.changed, "intents": self.intents,
                 "picture": self.picture, "runs": [r.outcome for r in self.run_reports]}
+        if self.heard is not None:
+            data["heard"] = self.heard
+        return data
 
 
 @dataclass
@@ -134,6 +138,25 @@ class DialogueManager:
             turn.replies.append(error.message)
         if turn.changed:
             self.ac += 1
+        return turn
+
+    def handle_heard(self, heard) -> Turn:
+        """One spoken input (a `listening.Heard`): act, confirm or ask again, as its decision says."""
+        if heard.decision == "apply":
+            turn = self.handle(heard.text)
+            turn.heard = heard.heard
+            return turn
+        self.turns += 1
+        turn = Turn(heard.heard or "(nothing heard)")
+        turn.heard = heard.heard
+        if heard.decision == "confirm":
+            text = heard.text
+            question = f"Did you say '{text}'?"
+            self._question = _Question(question, lambda t: self._act_on_text(text, t))
+            turn.replies.append(question)
+        else:
+            self._question = None
+            turn.replies.append("Sorry, I did not catch that. Could you say it again?")
         return turn
 
     def close(self) -> None:

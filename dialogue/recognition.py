@@ -30,7 +30,8 @@ from btuf import BTUFError
 from .audio import Audio
 from .grammar import Grammar
 
-__all__ = ["Hypothesis", "Recognizer", "RecognitionError", "PocketSphinxRecognizer", "VoskRecognizer", "vosk_model_dir"]
+__all__ = ["Hypothesis", "Recognizer", "RecognitionError", "PocketSphinxRecognizer", "VoskRecognizer", "vosk_model_dir",
+           "make_recognizer"]
 
 
 class RecognitionError(BTUFError):
@@ -48,6 +49,11 @@ class Recognizer(Protocol):
     def recognise(self, audio: Audio) -> Hypothesis: ...
 
 
+# Politeness around commands is fine to type but makes the search space of speech much bigger:
+# leaving it out of the speech grammar made decoding ten times faster in a first measurement.
+SPEECH_LEAVE_OUT = ("opener", "closer", "joiner")
+
+
 class PocketSphinxRecognizer:
     """PocketSphinx with its bundled US English model, constrained by the grammar's JSGF."""
 
@@ -57,7 +63,7 @@ class PocketSphinxRecognizer:
         except ImportError:
             raise RecognitionError("PocketSphinx is not installed (pip install pocketsphinx).") from None
         self.unknown_words = sorted(w for w in grammar.words() if not _in_dictionary(w))
-        jsgf = grammar.to_jsgf()
+        jsgf = grammar.to_jsgf(leave_out=SPEECH_LEAVE_OUT)
         for word in self.unknown_words:  # the decoder refuses a grammar with words it cannot say
             jsgf = _without_word(jsgf, word)
         with tempfile.NamedTemporaryFile("w", suffix=".gram", delete=False) as handle:
@@ -76,7 +82,10 @@ class PocketSphinxRecognizer:
         hyp = self.decoder.hyp()
         if hyp is None or not hyp.hypstr:
             return Hypothesis("", 0.0)
-        return Hypothesis(hyp.hypstr, float(hyp.prob))
+        # The best path's score as a probability. It is not calibrated (a first look found right and wrong
+        # hypotheses alike between 0.3 and 0.9); the lattice posterior `hyp.prob` was worse (about 0.01
+        # for everything). The speech benchmark is where this gets calibrated.
+        return Hypothesis(hyp.hypstr, min(1.0, max(0.0, float(hyp.best_score))))
 
 
 def vosk_model_dir(given: str | os.PathLike[str] | None = None) -> Path:
@@ -173,3 +182,12 @@ def _without_word(jsgf: str, word: str) -> str:
             line = f"{head} = {' | '.join(kept) if kept else '<VOID>'};"
         lines.append(line)
     return "\n".join(lines) + "\n"
+
+
+def make_recognizer(asr: str, understanding, vosk_model: str | None = None) -> Recognizer:
+    """The recogniser a command line asked for: "pocketsphinx" (built in) or "vosk" (needs a model)."""
+    if asr == "pocketsphinx":
+        return PocketSphinxRecognizer(understanding.grammar)
+    if asr == "vosk":
+        return VoskRecognizer(vosk_model_dir(vosk_model), understanding.grammar.sentences())
+    raise RecognitionError(f"There is no recogniser called '{asr}'; choose pocketsphinx or vosk.")

@@ -112,14 +112,14 @@ class Replay:
 def replay(manager: DialogueManager, lines: list[TranscriptLine], *,
            on_input: Callable[[TranscriptLine], None] | None = None,
            on_turn: Callable[[TranscriptLine, Turn], None] | None = None,
-           transcribe: Callable[[str], str] | None = None) -> Replay:
-    """Feed every input to `manager`; check expectations against the replies they got."""
+           listen: Callable[[str], Any] | None = None) -> Replay:
+    """Feed every input to `manager`; check expectations against the replies they got.
+
+    `listen(path)` turns an audio line's file into a `listening.Heard`.
+    """
     for line in lines:
-        if line.kind == "audio" and transcribe is None:
-            raise TranscriptError(
-                f"line {line.number}: audio input ('@{Path(line.text).name}') needs speech recognition, "
-                "which this version of BTUF does not have yet."
-            )
+        if line.kind == "audio" and listen is None:
+            raise TranscriptError(f"line {line.number}: audio input ('@{Path(line.text).name}') needs a recogniser.")
     feed = InputFeed(lambda text: _means_stop(manager, text))
     for line in lines:
         if line.kind != "expect":
@@ -136,10 +136,9 @@ def replay(manager: DialogueManager, lines: list[TranscriptLine], *,
         else:
             current = line
     while (line := feed.get(timeout=0)) is not None:
-        said = transcribe(line.text) if line.kind == "audio" else line.text
         if on_input is not None:
             on_input(line)
-        turn = manager.handle(said)
+        turn = manager.handle_heard(listen(line.text)) if line.kind == "audio" else manager.handle(line.text)
         result.turns.append((line, turn))
         if on_turn is not None:
             on_turn(line, turn)

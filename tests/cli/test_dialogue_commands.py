@@ -65,11 +65,12 @@ def test_replay_check_reports_a_wrong_expectation(tmp_path):
     assert "line 2: expected \"Added 'grasp object'\"" in result.stdout
 
 
-def test_replay_of_audio_lines_is_refused_plainly(tmp_path):
+def test_replay_of_a_missing_audio_file_is_a_message(tmp_path):
     transcript = tmp_path / "voice.txt"
     transcript.write_text("@hello.wav\n")
     result = btuf("replay", transcript, "--store", tmp_path / "store", "--session", tmp_path / "s")
-    assert result.returncode == 1 and "needs speech recognition" in result.stderr and "Traceback" not in result.stderr
+    assert result.returncode == 1 and "Traceback" not in result.stderr
+    assert result.stderr.strip() == f"btuf: There is no audio file {tmp_path / 'hello.wav'}."
 
 
 def test_demo_tells_the_thesis_story(tmp_path):
@@ -118,3 +119,21 @@ def test_no_arguments_lists_the_dialogue_commands():
     result = btuf("--help")
     for command in ("chat", "replay", "parse", "run", "demo", "check", "show"):
         assert command in result.stdout
+
+
+def test_transcribe_prints_one_json_line_per_file(tmp_path):
+    import shutil
+
+    import pytest
+
+    if shutil.which("espeak-ng") is None:
+        pytest.skip("espeak-ng makes the test audio")
+    wav = tmp_path / "undo.wav"
+    subprocess.run(["espeak-ng", "-v", "en-us", "-w", str(wav), "undo"], check=True)
+    bad = tmp_path / "bad.wav"
+    bad.write_text("not audio")
+    result = btuf("transcribe", wav, bad, "--json")
+    assert result.returncode == 1 and "Traceback" not in result.stderr
+    first, second = (json.loads(line) for line in result.stdout.splitlines())
+    assert first["file"] == str(wav) and {"text", "confidence", "intents"} <= first.keys()
+    assert second == {"file": str(bad), "error": f"{bad} is not a PCM WAV file (file does not start with RIFF id)."}

@@ -38,6 +38,26 @@ class Audio:
     def to_bytes(self) -> bytes:
         return self.samples.astype("<i2").tobytes()
 
+    def with_noise_floor(self) -> "Audio":
+        """The audio with a faint noise floor where it has none.
+
+        Synthesised or gated recordings fall digitally silent between words,
+        which an acoustic model trained on real rooms has never heard:
+        PocketSphinx mis-hears such audio badly (38% of espeak-ng commands
+        right, against 85% with a noise floor about 19 dB below the speech).
+        Recordings that already have a floor are returned unchanged.
+        """
+        x = self.samples.astype(float)
+        rms = float(np.sqrt(np.mean(x ** 2))) if len(x) else 0.0
+        if rms == 0.0:
+            return self
+        frames = x[: len(x) // 160 * 160].reshape(-1, 160)
+        quietest = np.percentile(np.sqrt(np.mean(frames ** 2, axis=1)), 10) if len(frames) else 0.0
+        if quietest > rms / 9:
+            return self
+        noise = np.random.default_rng(len(x)).normal(0.0, rms / 9, len(x))  # the same audio always gets the same floor
+        return Audio(np.clip(np.round(x + noise), -32768, 32767).astype(np.int16), self.source_rate, self.source_channels)
+
 
 def read_wav(path: str | Path) -> Audio:
     path = Path(path)

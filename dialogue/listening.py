@@ -26,13 +26,14 @@ from .audio import Audio
 from .recognition import Hypothesis, Recognizer
 from .understanding import Understanding, Understood
 
-__all__ = ["Heard", "listen", "decide", "APPLY", "HIGH", "CONFIRM", "DESTRUCTIVE"]
+__all__ = ["Heard", "listen", "decide", "APPLY", "HIGH", "CONFIRM", "DESTRUCTIVE", "EDIT_KINDS"]
 
 HIGH = 0.85  # destructive commands are applied without asking only above this
 APPLY = 0.55  # other commands
 CONFIRM = 0.15  # below this, ask to repeat
 SNAP = 75  # how close (rapidfuzz ratio) misheard words must be to a grammar sentence
 DESTRUCTIVE = {"remove", "move", "load", "new"}
+EDIT_KINDS = {"add_action", "add_condition", "add_chain", "remove", "move", "add_alternative", "undo", "redo", "new", "load"}
 ANSWERS = {"yes", "no"}
 
 

@@ -77,7 +77,7 @@ class PocketSphinxRecognizer:
 
     def recognise(self, audio: Audio) -> Hypothesis:
         self.decoder.start_utt()
-        self.decoder.process_raw(audio.to_bytes(), full_utt=True)
+        self.decoder.process_raw(audio.with_noise_floor().to_bytes(), full_utt=True)
         self.decoder.end_utt()
         hyp = self.decoder.hyp()
         if hyp is None or not hyp.hypstr:

@@ -358,6 +358,7 @@ def _add_asr_options(parser) -> None:
 def cmd_transcribe(args: argparse.Namespace) -> int:
     """Recognise WAV files with the grammar: one JSON line per file (DESIGN.md §6)."""
     from dialogue.audio import AudioError, read_wav
+    from dialogue.endpoint import trim_to_speech
     from dialogue.listening import decide
     from dialogue.recognition import make_recognizer
     from dialogue.understanding import Understanding
@@ -368,7 +369,7 @@ def cmd_transcribe(args: argparse.Namespace) -> int:
     status = EXIT_OK
     for path in args.wav:
         try:
-            hypothesis = recognizer.recognise(read_wav(path))
+            hypothesis = recognizer.recognise(trim_to_speech(read_wav(path)))
         except AudioError as error:
             print(json.dumps({"file": path, "error": error.message}), flush=True)
             status = EXIT_ERROR

@@ -81,4 +81,7 @@ def decide(hypothesis: Hypothesis, understanding: Understanding, tree: Tree | No
 
 
 def listen(recognizer: Recognizer, understanding: Understanding, audio: Audio, tree: Tree | None = None) -> Heard:
-    return decide(recognizer.recognise(audio), understanding, tree)
+    """Recognise one utterance (trimmed to its speech) and decide what to do with it."""
+    from .endpoint import trim_to_speech
+
+    return decide(recognizer.recognise(trim_to_speech(audio)), understanding, tree)

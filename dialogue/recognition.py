@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
@@ -43,6 +44,7 @@ class Hypothesis:
     text: str
     confidence: float
     alternatives: tuple[str, ...] = field(default_factory=tuple)
+    finish_seconds: float = 0.0  # decoding time after the last audio arrived: the recogniser's share of latency
 
 
 class Recognizer(Protocol):
@@ -69,23 +71,37 @@ class PocketSphinxRecognizer:
         with tempfile.NamedTemporaryFile("w", suffix=".gram", delete=False) as handle:
             handle.write(jsgf)
         try:
-            self.decoder = Decoder(jsgf=handle.name, loglevel="FATAL")
+            # No lattice best-path pass at the end of an utterance: it costs seconds on long commands
+            # and the FSG search's own best path is what we use.
+            self.decoder = Decoder(jsgf=handle.name, loglevel="FATAL", bestpath=False)
         except RuntimeError as exc:
             raise RecognitionError(f"PocketSphinx could not load the grammar: {exc}") from None
         finally:
             Path(handle.name).unlink(missing_ok=True)
 
-    def recognise(self, audio: Audio) -> Hypothesis:
+    CHUNK = 4000  # samples fed at a time (a quarter second), as a microphone would
+
+    def recognise(self, audio: Audio, on_partial=None) -> Hypothesis:
+        """Decode `audio` as a stream of microphone-sized chunks; `on_partial(text)` hears partial results."""
+        data = audio.with_noise_floor().to_bytes()
+        step = self.CHUNK * 2
         self.decoder.start_utt()
-        self.decoder.process_raw(audio.with_noise_floor().to_bytes(), full_utt=True)
+        last = max(0, (len(data) - 1) // step * step)
+        for start in range(0, last, step):
+            self.decoder.process_raw(data[start:start + step], False, False)
+            if on_partial is not None and self.decoder.hyp() is not None:
+                on_partial(self.decoder.hyp().hypstr)
+        finished = time.perf_counter()  # the end of speech: only the last chunk is still to come
+        self.decoder.process_raw(data[last:], False, False)
         self.decoder.end_utt()
         hyp = self.decoder.hyp()
+        finish = time.perf_counter() - finished
         if hyp is None or not hyp.hypstr:
-            return Hypothesis("", 0.0)
+            return Hypothesis("", 0.0, finish_seconds=finish)
         # The best path's score as a probability. It is not calibrated (a first look found right and wrong
         # hypotheses alike between 0.3 and 0.9); the lattice posterior `hyp.prob` was worse (about 0.01
         # for everything). The speech benchmark is where this gets calibrated.
-        return Hypothesis(hyp.hypstr, min(1.0, max(0.0, float(hyp.best_score))))
+        return Hypothesis(hyp.hypstr, min(1.0, max(0.0, float(hyp.best_score))), finish_seconds=finish)
 
 
 def vosk_model_dir(given: str | os.PathLike[str] | None = None) -> Path:
@@ -141,20 +157,26 @@ class VoskRecognizer:
         recognizer = self.stream()
         data = audio.to_bytes()
         pieces: list[dict] = []
-        for start in range(0, len(data), self.CHUNK * 2):
-            if recognizer.AcceptWaveform(data[start:start + self.CHUNK * 2]):
+        step = self.CHUNK * 2
+        last = max(0, (len(data) - 1) // step * step)
+        for start in range(0, last, step):
+            if recognizer.AcceptWaveform(data[start:start + step]):
                 pieces.append(json.loads(recognizer.Result()))
             elif on_partial is not None:
                 on_partial(json.loads(recognizer.PartialResult()).get("partial", ""))
+        finished = time.perf_counter()
+        if recognizer.AcceptWaveform(data[last:]):
+            pieces.append(json.loads(recognizer.Result()))
         pieces.append(json.loads(recognizer.FinalResult()))
+        finish = time.perf_counter() - finished
         words = [w for piece in pieces for w in piece.get("result", [])]
         text = " ".join(w["word"] for w in words)
         if not words:
-            return Hypothesis("", 0.0)
+            return Hypothesis("", 0.0, finish_seconds=finish)
         confidence = min(float(w.get("conf", 0.0)) for w in words)
         if any(w["word"] == "[unk]" for w in words):
             confidence = 0.0  # out-of-grammar speech
-        return Hypothesis(text, confidence)
+        return Hypothesis(text, confidence, finish_seconds=finish)
 
 
 _DICTIONARY: set[str] | None = None

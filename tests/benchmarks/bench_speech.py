@@ -11,7 +11,8 @@ The corpus is made here, in a temporary folder, not committed:
 Per condition it reports command accuracy (intents and every slot exact), how
 often the decision was to apply, confirm or ask again, the real-time factor of
 decoding, and the latency from the end of speech to the decision (p50, p95:
-the file is decoded after it ends, as an endpointed utterance would be). For
+audio is fed in quarter-second chunks as a microphone delivers it, and latency
+is what is left to do after the last chunk, which holds while RTF < 1). For
 out-of-grammar speech: how often it would have become an edit (applied, or
 asked about) and how often it was applied without asking. Asserts nothing.
 
@@ -37,6 +38,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from dialogue.audio import RATE, Audio, read_wav  # noqa: E402
+from dialogue.endpoint import trim_to_speech  # noqa: E402
 from dialogue.listening import EDIT_KINDS, decide  # noqa: E402
 from dialogue.recognition import make_recognizer  # noqa: E402
 from dialogue.understanding import Understanding  # noqa: E402
@@ -65,6 +67,7 @@ BABBLE = [
 VOICES = ["en-us", "en-gb", "en-us+f3", "en-gb-scotland"]
 RATES = [140, 175]
 SNRS = [20, 10, 5]
+ENDPOINT = "--no-endpoint" not in sys.argv
 
 
 def speak(text: str, voice: str, rate: int, path: Path) -> Audio:
@@ -107,6 +110,7 @@ def main() -> None:
     parser.add_argument("--vosk-model")
     parser.add_argument("--quick", action="store_true", help="2 voices, 1 rate, clean and 10 dB only")
     parser.add_argument("--json", action="store_true")
+    parser.add_argument("--no-endpoint", action="store_true", help="decode whole files, noise before and after included")
     args = parser.parse_args()
     voices, rates, snrs = (VOICES[:2], RATES[:1], [10]) if args.quick else (VOICES, RATES, SNRS)
 
@@ -127,16 +131,19 @@ def main() -> None:
                     for i, command in enumerate(COMMANDS):
                         clean = speak(command, voice, rate, folder / f"{voice}-{rate}-{i}.wav")
                         samples = clean.samples if noise is None else mix(clean.samples, noise, snr, rng)
-                        audio = Audio(samples, RATE, 1)
+                        audio = trim_to_speech(Audio(samples, RATE, 1)) if ENDPOINT else Audio(samples, RATE, 1)
                         started = time.perf_counter()
                         hypothesis = recognizer.recognise(audio)
                         decoded = time.perf_counter()
                         heard = decide(hypothesis, understanding)
                         done = time.perf_counter()
+                        # End of speech to decision: what decoding still had to do once the last audio
+                        # arrived (the rest happens while the person speaks, when RTF < 1), then deciding.
+                        latency = hypothesis.finish_seconds + (done - decoded)
                         want = understanding.parse(command).intents
                         rows.append({"voice": voice, "rate": rate, "command": command, "heard": hypothesis.text,
                                      "exact": heard.intents == want, "decision": heard.decision,
-                                     "rtf": (decoded - started) / audio.seconds, "latency": done - started})
+                                     "rtf": (decoded - started) / audio.seconds, "latency": latency})
             results[name] = summarise(rows)
             results[name]["by_voice"] = {v: round(100 * statistics.mean(r["exact"] for r in rows if r["voice"] == v), 1)
                                          for v in voices}

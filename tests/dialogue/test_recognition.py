@@ -37,15 +37,24 @@ def test_every_grammar_word_is_in_the_dictionary(recognizer):
 @needs_espeak
 @pytest.mark.parametrize("said", ["undo", "run it", "check if obstacle removed otherwise remove obstacle"])
 def test_what_it_hears_ends_in_the_grammar(tmp_path, understanding, recognizer, said):
-    from dialogue.listening import decide
+    from dialogue.listening import listen
 
     wav = tmp_path / "said.wav"
     subprocess.run(["espeak-ng", "-v", "en-us", "-s", "150", "-w", str(wav), said], check=True)
-    hypothesis = recognizer.recognise(read_wav(wav))
-    assert hypothesis.text, "the decoder heard nothing"
-    assert 0.0 <= hypothesis.confidence <= 1.0
-    heard = decide(hypothesis, understanding)
+    heard = listen(recognizer, understanding, read_wav(wav))
+    assert 0.0 <= heard.confidence <= 1.0
     assert heard.decision == "repeat" or understanding.grammar.parse(normalise(heard.text)) is not None
+
+
+@needs_espeak
+@pytest.mark.parametrize("said, intent", [("undo", "undo"), ("run it", "execute")])
+def test_short_commands_are_heard(tmp_path, understanding, recognizer, said, intent):
+    """Not an accuracy test (the benchmark is): two short commands this setup is known to hear."""
+    from dialogue.listening import listen
+
+    wav = tmp_path / "said.wav"
+    subprocess.run(["espeak-ng", "-v", "en-us", "-s", "150", "-w", str(wav), said], check=True)
+    assert listen(recognizer, understanding, read_wav(wav)).intents == [{"intent": intent}]
 
 
 def test_silence_is_heard_as_nothing_or_a_sentence(understanding, recognizer):

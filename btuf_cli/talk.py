@@ -190,6 +190,37 @@ def _setup_line_editing(history_file: Path) -> None:
 
 def cmd_chat(args: argparse.Namespace) -> int:
     """Teach the robot by typing phrases; the tree is shown after every change."""
+    return _converse(args, voice=False)
+
+
+def cmd_voice(args: argparse.Namespace) -> int:
+    """Teach the robot by speaking (typing works too); replies are spoken and printed."""
+    return _converse(args, voice=True)
+
+
+def _start_listening(args, manager, feed, say) -> None:
+    """A thread that turns what the microphone hears into inputs for the dialogue."""
+    from dialogue.listening import listen
+    from dialogue.microphone import Microphone
+    from dialogue.recognition import make_recognizer
+
+    microphone = Microphone()  # raises MicrophoneError, said to the user, when there is none
+    recognizer = make_recognizer(args.asr, manager.understanding, args.vosk_model)
+    unknown = getattr(recognizer, "unknown_words", [])
+    if unknown:
+        say(f"The recogniser does not know these words, so phrases with them cannot be said: {', '.join(unknown)}.")
+
+    def hear() -> None:
+        for audio in microphone.utterances():
+            heard = listen(recognizer, manager.understanding, audio, manager.tree)
+            print(f"  (heard: '{heard.heard}')" if heard.heard else "  (heard nothing I know)", flush=True)
+            feed.put(heard)
+
+    threading.Thread(target=hear, daemon=True).start()
+    say(f"Listening on '{microphone.name}'. Speak a command, or type it.")
+
+
+def _converse(args: argparse.Namespace, voice: bool) -> int:
     from dialogue.manager import DialogueManager
     from dialogue.speaker import Speaker
     from dialogue.transcript import InputFeed
@@ -219,7 +250,8 @@ def cmd_chat(args: argparse.Namespace) -> int:
                 return
             feed.put(line)
 
-    print("BTUF chat: type what the robot should do; 'help' lists phrases, 'quit' (or Ctrl-D) leaves.")
+    print(f"BTUF {'voice' if voice else 'chat'}: {'say or type' if voice else 'type'} what the robot should do; "
+          "'help' lists phrases, 'quit' (or Ctrl-D) leaves.")
     print(f"Scenario '{args.scenario}'. Saved trees: {store.folder}. Session: {session}.")
     if speaker.note:
         print(f"({speaker.note})")
@@ -228,6 +260,13 @@ def cmd_chat(args: argparse.Namespace) -> int:
         print(manager.handle("show the tree").tree_text)
     reader = threading.Thread(target=read_lines, daemon=True)
     reader.start()
+    if voice:
+        from dialogue.microphone import MicrophoneError
+
+        try:
+            _start_listening(args, manager, feed, say)
+        except MicrophoneError as error:
+            say(f"{error.message} I will take typed phrases.")
 
     def interrupt(signum, frame) -> None:  # Ctrl-C stops a run; with nothing running it leaves
         if manager.running is not None:
@@ -242,11 +281,14 @@ def cmd_chat(args: argparse.Namespace) -> int:
                 line = feed.get()
             except KeyboardInterrupt:
                 break
-            if line is None or line.strip().lower() in ("quit", "exit", "bye"):
+            if line is None or (isinstance(line, str) and line.strip().lower() in ("quit", "exit", "bye")):
                 break
-            if not line.strip():
+            if not isinstance(line, str):  # something the microphone heard
+                turn = manager.handle_heard(line)
+            elif not line.strip():
                 continue
-            turn = manager.handle(line)
+            else:
+                turn = manager.handle(line)
             for reply in turn.replies:
                 say(reply)
             while feed.stops:
@@ -288,20 +330,79 @@ def cmd_demo(args: argparse.Namespace) -> int:
     for old in store.folder.glob("*.yaml*") if store.folder.exists() else ():
         old.unlink()
     rows = []
-    print("BTUF demo: the thesis's experiment (§4.3), typed phrases on the simulated arm, headless"
+    how = "every operator line spoken by espeak-ng into PocketSphinx" if args.speech else "typed phrases"
+    print(f"BTUF demo: the thesis's experiment (§4.3), {how}, on the simulated arm, headless"
           + (" (with the arm shown)" if args.gui else "") + ".\n")
     for phase, scenario, transcript in demo_transcripts():
         print(f"== {phase.capitalize()}, '{scenario}' scenario ({transcript.name}) ==")
-        manager, result = run_transcript(transcript, scenario=scenario, seed=args.seed, store=store,
-                                         session=out / phase.replace(" ", ""), registry=registry, echo=True,
-                                         gui=args.gui, narrate=lambda line: print(f"    {line}"))
-        if result.failures:
-            raise BTUFError(f"The demo's {phase} did not go as expected: {result.failures[0]}")
+        session = out / phase.replace(" ", "")
+        if args.speech:
+            manager = _spoken_session(transcript, scenario, args, store, session, registry)
+        else:
+            manager, result = run_transcript(transcript, scenario=scenario, seed=args.seed, store=store,
+                                             session=session, registry=registry, echo=True,
+                                             gui=args.gui, narrate=lambda line: print(f"    {line}"))
+            if result.failures:
+                raise BTUFError(f"The demo's {phase} did not go as expected: {result.failures[0]}")
         rows.append((phase, manager.summary()))
         print()
     _print_table(rows)
     print(f"\nPictures and session journals: {out}/phase1, {out}/phase2. Saved trees: {store.folder}.")
     return EXIT_OK
+
+
+def _spoken_session(transcript: Path, scenario: str, args, store: TreeStore, session: Path, registry):
+    """The demo's lines spoken by a scripted operator who answers the robot's questions truthfully."""
+    import subprocess
+
+    from dialogue.audio import read_wav
+    from dialogue.listening import listen
+    from dialogue.manager import DialogueManager
+    from dialogue.recognition import make_recognizer
+    from dialogue.transcript import read_transcript
+
+    if shutil.which("espeak-ng") is None:
+        raise BTUFError("The spoken demo needs espeak-ng to speak the operator's lines (sudo apt-get install espeak-ng).")
+    if session.exists():
+        shutil.rmtree(session)
+    manager = DialogueManager(registry, session, store=store, world_factory=_world_factory(scenario, args.seed, args.gui),
+                              narrate=lambda line: print(f"    {line}", flush=True))
+    recognizer = make_recognizer("pocketsphinx", manager.understanding)
+    voice_dir = session / "voice"
+    voice_dir.mkdir(parents=True, exist_ok=True)
+    count = 0
+
+    def say(text: str, rate: int = 150):
+        nonlocal count
+        count += 1
+        wav = voice_dir / f"{count:03d}.wav"
+        subprocess.run(["espeak-ng", "-v", "en-us", "-s", str(rate), "-w", str(wav), text], check=True)
+        print(f"> (says) {text}", flush=True)
+        heard = listen(recognizer, manager.understanding, read_wav(wav), manager.tree)
+        turn = manager.handle_heard(heard)
+        _print_turn(None, turn)
+        return heard, turn
+
+    try:
+        for line in read_transcript(transcript):
+            if line.kind != "say":
+                continue
+            meant = manager.understanding.parse(line.text, manager.tree).intents
+            for attempt in range(3):
+                heard, turn = say(line.text, 150 if attempt == 0 else 120)
+                if turn.reply.startswith("Did you say"):
+                    right = heard.intents == meant
+                    say("yes" if right else "no")
+                    if right:
+                        break
+                elif heard.decision == "apply":
+                    if heard.intents == meant:
+                        break
+                    if turn.changed:
+                        say("undo")  # it did the wrong thing: take it back and say it again
+    finally:
+        manager.close()
+    return manager
 
 
 def _print_table(rows) -> None:
@@ -332,6 +433,16 @@ def add_commands(commands) -> None:
     chat.add_argument("--gui", action="store_true", help="show the arm in a window")
     chat.add_argument("--quiet", action="store_true", help="do not speak the replies")
     chat.set_defaults(func=cmd_chat)
+
+    voice = commands.add_parser("voice", help="teach the robot by speaking", description=cmd_voice.__doc__)
+    voice.add_argument("--scenario", choices=("base", "obstacle"), default="base")
+    voice.add_argument("--seed", type=int, default=0)
+    voice.add_argument("--store", help="folder for saved trees (default: your data folder)")
+    voice.add_argument("--session", default="default", help="a session name; reopening it restores its tree")
+    voice.add_argument("--gui", action="store_true", help="show the arm in a window")
+    voice.add_argument("--quiet", action="store_true", help="do not speak the replies")
+    _add_asr_options(voice)
+    voice.set_defaults(func=cmd_voice)
 
     rep = commands.add_parser("replay", help="run a transcript through the dialogue", description=cmd_replay.__doc__,
                               epilog="Exit status 2 when --check finds a reply that does not match.")
@@ -420,5 +531,7 @@ def add_demo(commands) -> None:
     demo.add_argument("--out", default="out/demo", help="folder for pictures, sessions and saved trees")
     demo.add_argument("--seed", type=int, default=0)
     demo.add_argument("--gui", action="store_true", help="show the arm in a window")
+    demo.add_argument("--speech", action="store_true",
+                      help="speak every operator line with espeak-ng into the recogniser (speech in the loop)")
     demo.set_defaults(func=cmd_demo)
 

@@ -30,7 +30,7 @@ __all__ = ["Heard", "listen", "decide", "APPLY", "HIGH", "CONFIRM", "DESTRUCTIVE
 
 HIGH = 0.85  # destructive commands are applied without asking only above this
 APPLY = 0.55  # other commands
-CONFIRM = 0.15  # below this, ask to repeat
+CONFIRM = 0.05  # below this, ask to repeat
 SNAP = 75  # how close (rapidfuzz ratio) misheard words must be to a grammar sentence
 DESTRUCTIVE = {"remove", "move", "load", "new"}
 EDIT_KINDS = {"add_action", "add_condition", "add_chain", "remove", "move", "add_alternative", "undo", "redo", "new", "load"}

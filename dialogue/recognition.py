@@ -98,9 +98,10 @@ class PocketSphinxRecognizer:
         finish = time.perf_counter() - finished
         if hyp is None or not hyp.hypstr:
             return Hypothesis("", 0.0, finish_seconds=finish)
-        # The best path's score as a probability. It is not calibrated (a first look found right and wrong
-        # hypotheses alike between 0.3 and 0.9); the lattice posterior `hyp.prob` was worse (about 0.01
-        # for everything). The speech benchmark is where this gets calibrated.
+        # The best path's score as a probability. It is not calibrated: it falls with length, so long
+        # commands tend to be asked about, which is the safe side (normalised per word, it let 20% of
+        # out-of-grammar sentences through as edits). The lattice posterior `hyp.prob` was worse (about
+        # 0.01 for everything). tests/benchmarks/bench_speech.py measures what the thresholds do with it.
         return Hypothesis(hyp.hypstr, min(1.0, max(0.0, float(hyp.best_score))), finish_seconds=finish)
 
 

@@ -99,7 +99,7 @@ class InputFeed:
 
 
 def _text_of(item: Any) -> str:
-    return item.text if isinstance(item, TranscriptLine) else str(item)
+    return str(getattr(item, "text", item))  # a typed line, a transcript line, or something heard
 
 
 @dataclass

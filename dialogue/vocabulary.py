@@ -17,6 +17,7 @@ from .grammar import FreeSlot, NumberSlot, Slot
 __all__ = ["slots_for", "without_article"]
 
 ARTICLES = ("the ", "a ", "an ")
+SPOKEN_NAMES = ("pick and place", "pick inspect place", "pick inspect place with obstacle", "my task")
 
 
 def without_article(phrase: str) -> str:
@@ -63,7 +64,9 @@ def slots_for(registry: SkillRegistry, tree_names: Iterable[str] = ()) -> dict[s
     for phrase, skill in checks:
         counts.setdefault(phrase, set()).add(skill)
     checks = [(p, s) for p, s in dict.fromkeys(checks) if len(counts[p]) == 1]
-    examples = sorted({without_article(n) for n in tree_names}) or ["pick and place"]
+    # Typed names can be any words; spoken ones must be in the grammar: the saved names, plus a few
+    # for the thesis's tasks so a first tree can be named by voice.
+    examples = sorted({without_article(n) for n in (*tree_names, *SPOKEN_NAMES)})
     return {
         "action": Slot(list(dict.fromkeys(actions))),
         "condition": Slot(list(dict.fromkeys(conditions))),

@@ -11,13 +11,15 @@ VENV=.venv
 missing=()
 command -v dot >/dev/null 2>&1 || missing+=(graphviz)
 command -v espeak-ng >/dev/null 2>&1 || missing+=(espeak-ng)
+# PortAudio, for the microphone (btuf voice); without it BTUF says so and takes typing.
+{ ldconfig -p 2>/dev/null | grep -q libportaudio.so.2; } || missing+=(libportaudio2)
 if [ ${#missing[@]} -gt 0 ]; then
   if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
     echo "bootstrap: installing ${missing[*]} from Debian"
     DEBIAN_FRONTEND=noninteractive apt-get update -qq >/dev/null
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >/dev/null
   else
-    echo "bootstrap: ${missing[*]} missing; BTUF works without them (no pictures/speech)."
+    echo "bootstrap: ${missing[*]} missing; BTUF works without them (no pictures, speech or microphone)."
     echo "bootstrap: to get them, run: sudo apt-get install -y ${missing[*]}"
   fi
 fi

@@ -137,3 +137,13 @@ def test_transcribe_prints_one_json_line_per_file(tmp_path):
     first, second = (json.loads(line) for line in result.stdout.splitlines())
     assert first["file"] == str(wav) and {"text", "confidence", "intents"} <= first.keys()
     assert second == {"file": str(bad), "error": f"{bad} is not a PCM WAV file (file does not start with RIFF id)."}
+
+
+def test_voice_without_a_microphone_says_so_and_takes_typing(tmp_path):
+    env = dict(os.environ, XDG_DATA_HOME=str(tmp_path / "data"), HOME=str(tmp_path))
+    result = subprocess.run([*BTUF, "voice", "--quiet", "--store", str(tmp_path / "store")], input="add free arm\nquit\n",
+                            capture_output=True, text=True, timeout=120, env=env)
+    assert result.returncode == 0, result.stderr
+    out = result.stdout
+    assert ("I will take typed phrases." in out) or ("Listening on" in out)
+    assert "Added 'free arm' as step 1." in out and "Traceback" not in out + result.stderr

@@ -35,7 +35,7 @@ def test_destructive_commands_need_high_confidence(understanding):
 
 
 def test_unsure_or_empty_or_out_of_grammar_is_asked_again(understanding):
-    assert decide(Hypothesis("add reach object", 0.05), understanding).decision == "repeat"
+    assert decide(Hypothesis("add reach object", 0.02), understanding).decision == "repeat"
     assert decide(Hypothesis("", 0.0), understanding).decision == "repeat"
     chatter = decide(Hypothesis("so what did you have for lunch today", 0.9), understanding)
     assert chatter.decision == "repeat" and chatter.intents == []

@@ -1,0 +1,136 @@
+"""Utterances from a microphone: voice-activity endpointing, or push-to-talk.
+
+`Endpointer` is the logic alone — frames in, finished utterances out — so it
+is tested with synthesised audio and no device. `Microphone` feeds it from
+`sounddevice` at 16 kHz mono (recording at the device's own rate when it
+cannot do 16 kHz) and says plainly when there is no input device.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from typing import Iterator
+
+import numpy as np
+
+from btuf import BTUFError
+
+from .audio import RATE, Audio, _resample
+from .endpoint import FRAME
+
+__all__ = ["Endpointer", "Microphone", "MicrophoneError"]
+
+
+class MicrophoneError(BTUFError):
+    """No microphone, or one that cannot be opened, said in words."""
+
+
+class Endpointer:
+    """Cuts utterances out of a stream of 30 ms frames with WebRTC's VAD."""
+
+    def __init__(self, aggressiveness: int = 2, start_frames: int = 3, end_silence_frames: int = 20,
+                 lead_frames: int = 8, longest_seconds: float = 12.0) -> None:
+        import webrtcvad
+
+        self.vad = webrtcvad.Vad(aggressiveness)
+        self.start_frames = start_frames  # voiced frames in a row that start an utterance
+        self.end_silence_frames = end_silence_frames  # 600 ms of silence ends it
+        self.longest = int(longest_seconds * RATE / FRAME)
+        self._lead: deque[np.ndarray] = deque(maxlen=lead_frames)  # audio just before the speech started
+        self._frames: list[np.ndarray] = []
+        self._voiced_run = 0
+        self._silent_run = 0
+        self._floor: float | None = None  # the room's noise level, followed slowly
+
+    @property
+    def in_speech(self) -> bool:
+        return bool(self._frames)
+
+    def feed(self, frame: np.ndarray) -> Audio | None:
+        """One frame of FRAME samples; returns an utterance when one has just ended."""
+        voiced = self._voiced(frame)
+        if not self._frames:
+            self._lead.append(frame)
+            self._voiced_run = self._voiced_run + 1 if voiced else 0
+            if self._voiced_run >= self.start_frames:
+                self._frames = list(self._lead)
+                self._lead.clear()
+                self._silent_run = 0
+            return None
+        self._frames.append(frame)
+        self._silent_run = 0 if voiced else self._silent_run + 1
+        if self._silent_run >= self.end_silence_frames or len(self._frames) >= self.longest:
+            return self._finish()
+        return None
+
+    def _voiced(self, frame: np.ndarray) -> bool:
+        # WebRTC's VAD also fires on steady hiss, so a frame must be clearly above the room's
+        # noise floor as well (the floor drifts up slowly and drops at once).
+        level = float(np.sqrt(np.mean(frame.astype(float) ** 2)))
+        self._floor = level if self._floor is None else min(self._floor * 1.002 + 0.01, level)
+        return level > 4 * self._floor + 60 and self.vad.is_speech(frame.astype("<i2").tobytes(), RATE)
+
+    def flush(self) -> Audio | None:
+        return self._finish() if self._frames else None
+
+    def _finish(self) -> Audio:
+        samples = np.concatenate(self._frames)
+        self._frames, self._voiced_run, self._silent_run = [], 0, 0
+        return Audio(samples, RATE, 1)
+
+
+class Microphone:
+    def __init__(self, device: int | str | None = None) -> None:
+        try:
+            import sounddevice
+        except (ImportError, OSError) as exc:  # OSError: the PortAudio library itself is missing
+            raise MicrophoneError(f"Listening needs the sounddevice package and PortAudio ({exc}; "
+                                  "sudo apt-get install libportaudio2).") from None
+        self.sd = sounddevice
+        try:
+            info = sounddevice.query_devices(device, kind="input")
+        except Exception:
+            raise MicrophoneError("There is no microphone here (no audio input device); "
+                                  "recordings can go to 'btuf transcribe'.") from None
+        self.device = device
+        self.name = info["name"]
+        self.rate = RATE
+        try:
+            sounddevice.check_input_settings(device=device, samplerate=RATE, channels=1, dtype="int16")
+        except Exception:
+            self.rate = int(info["default_samplerate"])  # record at the device's rate, resample to 16 kHz
+
+    def frames(self) -> Iterator[np.ndarray]:
+        """30 ms frames at 16 kHz, for as long as the caller keeps reading."""
+        block = int(self.rate * FRAME / RATE)
+        pending = np.zeros(0, dtype=np.int16)
+        try:
+            with self.sd.InputStream(device=self.device, samplerate=self.rate, channels=1, dtype="int16",
+                                     blocksize=block) as stream:
+                while True:
+                    data, _overflowed = stream.read(block)
+                    samples = data[:, 0]
+                    if self.rate != RATE:
+                        samples = _resample(samples.astype(float), self.rate)
+                    pending = np.concatenate([pending, samples])
+                    while len(pending) >= FRAME:
+                        yield pending[:FRAME]
+                        pending = pending[FRAME:]
+        except self.sd.PortAudioError as exc:
+            raise MicrophoneError(f"The microphone '{self.name}' stopped working: {exc}") from None
+
+    def utterances(self, endpointer: Endpointer | None = None) -> Iterator[Audio]:
+        endpointer = endpointer or Endpointer()
+        for frame in self.frames():
+            utterance = endpointer.feed(frame)
+            if utterance is not None:
+                yield utterance
+
+    def record_while(self, keep_going) -> Audio:
+        """Push-to-talk: record until `keep_going()` is false."""
+        chunks = []
+        for frame in self.frames():
+            chunks.append(frame)
+            if not keep_going():
+                break
+        return Audio(np.concatenate(chunks) if chunks else np.zeros(0, dtype=np.int16), RATE, 1)

@@ -1,6 +1,6 @@
 # The two commands a newcomer needs: `make demo` and `make test`.
 # Both bootstrap the machine first (see scripts/bootstrap.sh).
-.PHONY: demo test bench bootstrap clean
+.PHONY: demo test bench bench-speech bootstrap clean
 
 VENV := .venv
 BTUF := $(VENV)/bin/btuf
@@ -18,6 +18,9 @@ bench: bootstrap
 	$(VENV)/bin/python tests/benchmarks/bench_core.py
 	$(VENV)/bin/python tests/benchmarks/bench_skills.py
 	$(VENV)/bin/python tests/benchmarks/bench_dialogue.py
+
+bench-speech: bootstrap
+	$(VENV)/bin/python tests/benchmarks/bench_speech.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .hypothesis

@@ -4,7 +4,7 @@
 skill registry and tree store; `intents` gives parses their meaning;
 `understanding` is the tolerant parser; `manager` is the dialogue as a state
 machine; `transcript` replays sessions; `speaker` speaks replies when it can.
-`audio` reads WAV files and `recognition` holds the first recogniser
-adapter (PocketSphinx on the grammar's JSGF); no command listens yet — voice
-sessions arrive with issue 5.
+Speech: `audio` reads WAV files, `endpoint` and `microphone` cut utterances
+out of audio, `recognition` holds the PocketSphinx and Vosk adapters, and
+`listening` turns what was heard into apply, confirm or ask again.
 """

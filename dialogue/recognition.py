@@ -83,7 +83,7 @@ class PocketSphinxRecognizer:
 
     def recognise(self, audio: Audio, on_partial=None) -> Hypothesis:
         """Decode `audio` as a stream of microphone-sized chunks; `on_partial(text)` hears partial results."""
-        data = audio.with_noise_floor().to_bytes()
+        data = audio.denoised().with_noise_floor().to_bytes()
         step = self.CHUNK * 2
         self.decoder.start_utt()
         last = max(0, (len(data) - 1) // step * step)

@@ -83,7 +83,10 @@ class PocketSphinxRecognizer:
 
     def recognise(self, audio: Audio, on_partial=None) -> Hypothesis:
         """Decode `audio` as a stream of microphone-sized chunks; `on_partial(text)` hears partial results."""
+        prepared = time.perf_counter()
+        # Both look at the whole utterance, so they run after it ended: their time counts as latency.
         data = audio.denoised().with_noise_floor().to_bytes()
+        preparing = time.perf_counter() - prepared
         step = self.CHUNK * 2
         self.decoder.start_utt()
         last = max(0, (len(data) - 1) // step * step)
@@ -95,7 +98,7 @@ class PocketSphinxRecognizer:
         self.decoder.process_raw(data[last:], False, False)
         self.decoder.end_utt()
         hyp = self.decoder.hyp()
-        finish = time.perf_counter() - finished
+        finish = preparing + time.perf_counter() - finished
         if hyp is None or not hyp.hypstr:
             return Hypothesis("", 0.0, finish_seconds=finish)
         # The best path's score as a probability. It is not calibrated: it falls with length, so long

@@ -56,10 +56,11 @@ class Audio:
         starts = range(0, len(x) - size, hop)
         spectra = np.fft.rfft(np.stack([x[i:i + size] * window for i in starts]), axis=1)
         magnitude, phase = np.abs(spectra), np.angle(spectra)
-        energy = magnitude.sum(axis=1)
-        noise = magnitude[energy <= np.percentile(energy, 15)].mean(axis=0)
-        if not noise.any():
-            return self  # digitally silent pauses: nothing to take out
+        level = np.sqrt((magnitude ** 2).sum(axis=1))
+        quiet = level <= np.percentile(level, 15)
+        noise = magnitude[quiet].mean(axis=0)
+        if not noise.any() or level[quiet].mean() > 0.5 * np.percentile(level, 90):
+            return self  # digitally silent pauses, or no pauses to learn the noise from: leave it
         cleaned = np.maximum(magnitude - over * noise, 0.05 * magnitude)
         frames = np.fft.irfft(cleaned * np.exp(1j * phase), n=size, axis=1)
         out, weight = np.zeros(len(x)), np.zeros(len(x))
@@ -84,7 +85,7 @@ class Audio:
             return self
         frames = x[: len(x) // 160 * 160].reshape(-1, 160)
         quietest = np.percentile(np.sqrt(np.mean(frames ** 2, axis=1)), 10) if len(frames) else 0.0
-        if quietest > rms / 20:  # it has a floor already (pauses within 26 dB of the speech)
+        if quietest > rms / 9:  # it has a floor already
             return self
         noise = np.random.default_rng(len(x)).normal(0.0, rms / 9, len(x))  # the same audio always gets the same floor
         return Audio(np.clip(np.round(x + noise), -32768, 32767).astype(np.int16), self.source_rate, self.source_channels)

@@ -147,3 +147,14 @@ def test_voice_without_a_microphone_says_so_and_takes_typing(tmp_path):
     out = result.stdout
     assert ("I will take typed phrases." in out) or ("Listening on" in out)
     assert "Added 'free arm' as step 1." in out and "Traceback" not in out + result.stderr
+
+
+def test_transcribe_committed_recordings():
+    """Two short commands recorded with espeak-ng and committed, so this runs without espeak-ng."""
+    audio = ROOT / "tests" / "dialogue" / "audio"
+    result = btuf("transcribe", audio / "run_it.wav", audio / "remove_step_three.wav", "--json")
+    assert result.returncode == 0, result.stderr
+    run_it, remove = (json.loads(line) for line in result.stdout.splitlines())
+    assert run_it["intents"] == [{"intent": "execute"}]
+    assert remove["intents"] == [{"intent": "remove", "target": {"step": 3}}]
+    assert remove["decision"] == "confirm"  # destructive, and not heard with high confidence: it is asked about

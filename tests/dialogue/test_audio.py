@@ -87,4 +87,6 @@ def test_a_noise_floor_goes_only_where_there_is_digital_silence():
     quiet = Audio(speech.astype(np.int16), RATE, 1)
     floored = quiet.with_noise_floor()
     assert floored is not quiet and floored.samples[:1000].std() > 10
-    assert floored.with_noise_floor() is floored  # it has a floor now
+    rng = np.random.default_rng(1)
+    room = Audio((speech + rng.normal(0, 2000, len(speech))).astype(np.int16), RATE, 1)  # a real room's noise
+    assert room.with_noise_floor() is room

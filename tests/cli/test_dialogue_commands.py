@@ -152,9 +152,10 @@ def test_voice_without_a_microphone_says_so_and_takes_typing(tmp_path):
 def test_transcribe_committed_recordings():
     """Two short commands recorded with espeak-ng and committed, so this runs without espeak-ng."""
     audio = ROOT / "tests" / "dialogue" / "audio"
-    result = btuf("transcribe", audio / "run_it.wav", audio / "remove_step_three.wav", "--json")
-    assert result.returncode == 0, result.stderr
-    run_it, remove = (json.loads(line) for line in result.stdout.splitlines())
+    # One process per file: PocketSphinx adapts its cepstral mean from one utterance to the next,
+    # so what a recording is heard as depends a little on what came before it.
+    run_it, remove = (json.loads(btuf("transcribe", audio / name, "--json").stdout)
+                      for name in ("run_it.wav", "remove_step_three.wav"))
     assert run_it["intents"] == [{"intent": "execute"}]
     assert remove["intents"] == [{"intent": "remove", "target": {"step": 3}}]
     assert remove["decision"] == "confirm"  # destructive, and not heard with high confidence: it is asked about

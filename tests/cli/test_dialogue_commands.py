@@ -152,10 +152,11 @@ def test_voice_without_a_microphone_says_so_and_takes_typing(tmp_path):
 def test_transcribe_committed_recordings():
     """Two short commands recorded with espeak-ng and committed, so this runs without espeak-ng."""
     audio = ROOT / "tests" / "dialogue" / "audio"
-    # One process per file: PocketSphinx adapts its cepstral mean from one utterance to the next,
-    # so what a recording is heard as depends a little on what came before it.
-    run_it, remove = (json.loads(btuf("transcribe", audio / name, "--json").stdout)
-                      for name in ("run_it.wav", "remove_step_three.wav"))
+    # In this order: PocketSphinx adapts its cepstral mean from one utterance to the next (which is
+    # worth 30 points of accuracy), so the first utterance of a session is heard less well.
+    result = btuf("transcribe", audio / "remove_step_three.wav", audio / "run_it.wav", "--json")
+    assert result.returncode == 0, result.stderr
+    remove, run_it = (json.loads(line) for line in result.stdout.splitlines())
     assert run_it["intents"] == [{"intent": "execute"}]
     assert remove["intents"] == [{"intent": "remove", "target": {"step": 3}}]
     assert remove["decision"] == "confirm"  # destructive, and not heard with high confidence: it is asked about

@@ -15,7 +15,7 @@ import numpy as np
 
 from btuf import BTUFError
 
-__all__ = ["AudioError", "Audio", "read_wav", "RATE"]
+__all__ = ["AudioError", "Audio", "read_wav", "resample", "RATE"]
 
 RATE = 16000
 MAX_SECONDS = 120  # a spoken command is a few seconds; longer files are refused, not read into memory
@@ -106,7 +106,7 @@ def read_wav(path: str | Path) -> Audio:
     except (wave.Error, EOFError) as exc:
         raise AudioError(f"{path} is not a PCM WAV file ({exc}).") from None
     data = _to_float(raw, width, path).reshape(-1, channels).mean(axis=1)
-    return Audio(_resample(data, rate), rate, channels)
+    return Audio(resample(data, rate), rate, channels)
 
 
 def _to_float(raw: bytes, width: int, path: Path) -> np.ndarray:
@@ -124,7 +124,8 @@ def _to_float(raw: bytes, width: int, path: Path) -> np.ndarray:
     raise AudioError(f"{path} uses {width * 8}-bit samples, which I cannot read.")
 
 
-def _resample(data: np.ndarray, rate: int) -> np.ndarray:
+def resample(data: np.ndarray, rate: int) -> np.ndarray:
+    """Samples at `rate` as 16 kHz int16."""
     if rate != RATE and len(data):
         if rate > RATE:  # a moving average against aliasing before dropping samples
             taps = max(1, round(rate / RATE))

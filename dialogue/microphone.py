@@ -1,4 +1,4 @@
-"""Utterances from a microphone: voice-activity endpointing, or push-to-talk.
+"""Utterances from a microphone, cut out by voice-activity endpointing.
 
 `Endpointer` is the logic alone — frames in, finished utterances out — so it
 is tested with synthesised audio and no device. `Microphone` feeds it from
@@ -15,7 +15,7 @@ import numpy as np
 
 from btuf import BTUFError
 
-from .audio import RATE, Audio, _resample
+from .audio import RATE, Audio, resample
 from .endpoint import FRAME
 
 __all__ = ["Endpointer", "Microphone", "MicrophoneError"]
@@ -111,7 +111,7 @@ class Microphone:
                     data, _overflowed = stream.read(block)
                     samples = data[:, 0]
                     if self.rate != RATE:
-                        samples = _resample(samples.astype(float), self.rate)
+                        samples = resample(samples.astype(float), self.rate)
                     pending = np.concatenate([pending, samples])
                     while len(pending) >= FRAME:
                         yield pending[:FRAME]
@@ -125,12 +125,3 @@ class Microphone:
             utterance = endpointer.feed(frame)
             if utterance is not None:
                 yield utterance
-
-    def record_while(self, keep_going) -> Audio:
-        """Push-to-talk: record until `keep_going()` is false."""
-        chunks = []
-        for frame in self.frames():
-            chunks.append(frame)
-            if not keep_going():
-                break
-        return Audio(np.concatenate(chunks) if chunks else np.zeros(0, dtype=np.int16), RATE, 1)

@@ -18,13 +18,9 @@ from typing import Any
 from btuf import BTUFError, TreeStore, files
 from btuf.store import default_store_dir
 
+from .main import _registry, _report_json
+
 EXIT_OK, EXIT_ERROR, EXIT_NOT_UNDERSTOOD, EXIT_CHECK_FAILED = 0, 1, 3, 2
-
-
-def _registry():
-    from skills import load_registry
-
-    return load_registry()
 
 
 def _world_factory(scenario: str, seed: int, gui: bool):
@@ -62,12 +58,6 @@ def cmd_parse(args: argparse.Namespace) -> int:
 
 
 # -- replay ------------------------------------------------------------------------------------
-
-
-def _report_json(report) -> dict[str, Any]:
-    data = report.to_json()
-    data.pop("statuses", None)
-    return data
 
 
 def _session_report(manager, result, tree_path: Path, transcript: str, scenario: str) -> dict[str, Any]:
@@ -223,7 +213,7 @@ def _start_listening(args, manager, feed, say) -> None:
 def _converse(args: argparse.Namespace, voice: bool) -> int:
     from dialogue.manager import DialogueManager
     from dialogue.speaker import Speaker
-    from dialogue.transcript import InputFeed
+    from dialogue.transcript import InputFeed, means_stop
 
     registry = _registry()
     store = TreeStore(args.store) if args.store else TreeStore()
@@ -237,7 +227,7 @@ def _converse(args: argparse.Namespace, voice: bool) -> int:
 
     manager = DialogueManager(registry, session, store=store, world_factory=_world_factory(args.scenario, args.seed, args.gui),
                               narrate=say)
-    feed = InputFeed(lambda text: _is_stop(manager, text))
+    feed = InputFeed(lambda text: means_stop(manager, text))
     manager.should_stop = feed.stop_requested
     _setup_line_editing(_data_dir() / "chat_history")
 
@@ -302,11 +292,6 @@ def _converse(args: argparse.Namespace, voice: bool) -> int:
         manager.close()
         speaker.close()
     return EXIT_OK
-
-
-def _is_stop(manager, text: str) -> bool:
-    parsed = manager.understanding.parse(text)
-    return parsed.understood and [i["intent"] for i in parsed.intents] == ["stop"]
 
 
 # -- demo --------------------------------------------------------------------------------------
@@ -426,21 +411,11 @@ def add_commands(commands) -> None:
     parse.set_defaults(func=cmd_parse)
 
     chat = commands.add_parser("chat", help="teach the robot by typing", description=cmd_chat.__doc__)
-    chat.add_argument("--scenario", choices=("base", "obstacle"), default="base")
-    chat.add_argument("--seed", type=int, default=0)
-    chat.add_argument("--store", help="folder for saved trees (default: your data folder)")
-    chat.add_argument("--session", default="default", help="a session name; reopening it restores its tree")
-    chat.add_argument("--gui", action="store_true", help="show the arm in a window")
-    chat.add_argument("--quiet", action="store_true", help="do not speak the replies")
+    _add_session_options(chat)
     chat.set_defaults(func=cmd_chat)
 
     voice = commands.add_parser("voice", help="teach the robot by speaking", description=cmd_voice.__doc__)
-    voice.add_argument("--scenario", choices=("base", "obstacle"), default="base")
-    voice.add_argument("--seed", type=int, default=0)
-    voice.add_argument("--store", help="folder for saved trees (default: your data folder)")
-    voice.add_argument("--session", default="default", help="a session name; reopening it restores its tree")
-    voice.add_argument("--gui", action="store_true", help="show the arm in a window")
-    voice.add_argument("--quiet", action="store_true", help="do not speak the replies")
+    _add_session_options(voice)
     _add_asr_options(voice)
     voice.set_defaults(func=cmd_voice)
 
@@ -458,6 +433,16 @@ def add_commands(commands) -> None:
     rep.add_argument("--check", action="store_true", help="check the '<' expected replies")
     rep.add_argument("--json", action="store_true", help="print the session report as JSON")
     rep.set_defaults(func=cmd_replay)
+
+
+def _add_session_options(parser) -> None:
+    """What `chat` and `voice` share: the world, the trees, the session and replies."""
+    parser.add_argument("--scenario", choices=("base", "obstacle"), default="base")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--store", help="folder for saved trees (default: your data folder)")
+    parser.add_argument("--session", default="default", help="a session name; reopening it restores its tree")
+    parser.add_argument("--gui", action="store_true", help="show the arm in a window")
+    parser.add_argument("--quiet", action="store_true", help="do not speak the replies")
 
 
 def _add_asr_options(parser) -> None:

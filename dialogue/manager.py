@@ -283,17 +283,15 @@ class DialogueManager:
     # -- the session -------------------------------------------------------------------------
 
     def _do_undo(self, intent: dict[str, Any], turn: Turn) -> None:
-        undone = self.history.undo(int(intent.get("steps", 1)))
-        turn.changed = True
-        self.unsaved = True
-        turn.replies.append(f"Undone: {undone}.")
-        self._show(turn)
+        self._moved_in_history(f"Undone: {self.history.undo(int(intent.get('steps', 1)))}.", turn)
 
     def _do_redo(self, intent: dict[str, Any], turn: Turn) -> None:
-        redone = self.history.redo(int(intent.get("steps", 1)))
+        self._moved_in_history(f"Redone: {self.history.redo(int(intent.get('steps', 1)))}.", turn)
+
+    def _moved_in_history(self, reply: str, turn: Turn) -> None:
         turn.changed = True
         self.unsaved = True
-        turn.replies.append(f"Redone: {redone}.")
+        turn.replies.append(reply)
         self._show(turn)
 
     def _unsaved_guard(self, what: str, then: Callable[[Turn], None], turn: Turn) -> None:

@@ -25,7 +25,7 @@ from btuf import BTUFError
 
 from .manager import DialogueManager, Turn
 
-__all__ = ["TranscriptLine", "read_transcript", "InputFeed", "Replay", "replay"]
+__all__ = ["TranscriptLine", "read_transcript", "InputFeed", "Replay", "replay", "means_stop"]
 
 
 class TranscriptError(BTUFError):
@@ -120,7 +120,7 @@ def replay(manager: DialogueManager, lines: list[TranscriptLine], *,
     for line in lines:
         if line.kind == "audio" and listen is None:
             raise TranscriptError(f"line {line.number}: audio input ('@{Path(line.text).name}') needs a recogniser.")
-    feed = InputFeed(lambda text: _means_stop(manager, text))
+    feed = InputFeed(lambda text: means_stop(manager, text))
     for line in lines:
         if line.kind != "expect":
             feed.put(line)
@@ -159,6 +159,7 @@ def replay(manager: DialogueManager, lines: list[TranscriptLine], *,
     return result
 
 
-def _means_stop(manager: DialogueManager, text: str) -> bool:
+def means_stop(manager: DialogueManager, text: str) -> bool:
+    """The input is a plain "stop" (the one input that may interrupt a run)."""
     parsed = manager.understanding.parse(text)
     return parsed.understood and [i["intent"] for i in parsed.intents] == ["stop"]

@@ -76,6 +76,7 @@ class InputFeed:
         self._lines: deque[Any] = deque()
         self._lock = threading.Condition()
         self._is_stop = is_stop
+        self._judged: tuple[Any, bool] | None = None  # the head input and whether it is a stop
         self.stops: list[Any] = []  # inputs taken as a stop during a run, for the caller to log
 
     def put(self, item: Any) -> None:
@@ -92,8 +93,15 @@ class InputFeed:
     def stop_requested(self) -> bool:
         """If the next input is a stop, take it: the run in progress should halt."""
         with self._lock:
-            if self._lines and self._is_stop(_text_of(self._lines[0])):
+            if not self._lines:
+                return False
+            head = self._lines[0]
+            # Asked every tick of a run: parse the waiting input once, not once per tick.
+            if self._judged is None or self._judged[0] is not head:
+                self._judged = (head, self._is_stop(_text_of(head)))
+            if self._judged[1]:
                 self.stops.append(self._lines.popleft())
+                self._judged = None
                 return True
         return False
 

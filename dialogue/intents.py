@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from btuf.guided import all_steps, behaviours
+from btuf.guided import behaviours, steps_node
 from btuf.model import Tree
 
 from .grammar import Match
@@ -138,7 +138,7 @@ class Interpreter:
         if "step" in target and isinstance(target["step"], int):
             return {"index": target["step"] + (1 if side == "after" else 0)}
         if "last" in target and self.tree is not None:
-            steps = sum(1 for entry in all_steps(behaviours(self.tree)[0]) if len(entry.path) == 1)
+            steps = len(steps_node(behaviours(self.tree)[0]).children)
             return {"index": steps + (1 if side == "after" else 0)} if steps else None
         raise NotMeaningful(f"I can put things {side} a step given by its number or its name.")
 

@@ -30,7 +30,7 @@ from btuf import (
     Index, Journal, Last, Move, Named, NodeRef, Remove, RunReport, Runner, Step, TreeStore, new_tree, render,
     apply, text_tree,
 )
-from btuf.guided import addresses, all_steps, behaviours
+from btuf.guided import addresses, all_steps, behaviours, steps_node
 from btuf.model import Kind, Tree, find_path
 from btuf.registry import SkillRegistry
 
@@ -438,7 +438,7 @@ class DialogueManager:
             if picture.note:
                 turn.replies.append(picture.note)
         if say:
-            steps = sum(1 for e in all_steps(behaviours(self.tree)[0]) if len(e.path) == 1) if behaviours(self.tree) else 0
+            steps = len(steps_node(behaviours(self.tree)[0]).children) if behaviours(self.tree) else 0
             turn.replies.append(f"This is '{self.saved_as or self.tree.name}': {steps} step{'s' if steps != 1 else ''}, "
                                 f"{self.tree.tbtn} nodes.")
 

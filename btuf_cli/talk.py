@@ -188,10 +188,10 @@ def cmd_voice(args: argparse.Namespace) -> int:
     return _converse(args, voice=True)
 
 
-def _start_listening(args, manager, feed, say) -> None:
-    """A thread that turns what the microphone hears into inputs for the dialogue."""
+def _start_listening(args, manager, feed, say):
+    """A thread that turns what the microphone hears into inputs for the dialogue; gives its push-to-talk key."""
     from dialogue.listening import listen
-    from dialogue.microphone import Microphone
+    from dialogue.microphone import Endpointer, Microphone, PushToTalk
     from dialogue.recognition import make_recognizer
 
     microphone = Microphone()  # raises MicrophoneError, said to the user, when there is none
@@ -199,15 +199,26 @@ def _start_listening(args, manager, feed, say) -> None:
     unknown = getattr(recognizer, "unknown_words", [])
     if unknown:
         say(f"The recogniser does not know these words, so phrases with them cannot be said: {', '.join(unknown)}.")
+    endpointer = None if args.push_to_talk else Endpointer()
+    key = PushToTalk(endpointer)
 
     def hear() -> None:
-        for audio in microphone.utterances():
+        warned = False
+        for audio in microphone.utterances(key):
             heard = listen(recognizer, manager.understanding, audio, manager.tree)
             print(f"  (heard: '{heard.heard}')" if heard.heard else "  (heard nothing I know)", flush=True)
             feed.put(heard)
+            if endpointer is not None and endpointer.too_noisy and not warned:
+                warned = True
+                say("It is too noisy for me to hear where you stop. Press Enter, speak, and press Enter again.")
 
     threading.Thread(target=hear, daemon=True).start()
-    say(f"Listening on '{microphone.name}'. Speak a command, or type it.")
+    if args.push_to_talk:
+        say(f"Listening on '{microphone.name}'. Press Enter, speak, and press Enter again; or type a command.")
+    else:
+        say(f"Listening on '{microphone.name}'. Speak a command, or type it. "
+            "In a noisy room, press Enter, speak, and press Enter again.")
+    return key
 
 
 def _converse(args: argparse.Namespace, voice: bool) -> int:
@@ -231,6 +242,8 @@ def _converse(args: argparse.Namespace, voice: bool) -> int:
     manager.should_stop = feed.stop_requested
     _setup_line_editing(_data_dir() / "chat_history")
 
+    push_to_talk = None  # the microphone's key, once it listens
+
     def read_lines() -> None:
         while True:
             try:
@@ -238,6 +251,10 @@ def _converse(args: argparse.Namespace, voice: bool) -> int:
             except (EOFError, KeyboardInterrupt):
                 feed.put(None)
                 return
+            if push_to_talk is not None and not line.strip():  # Enter alone starts and ends speaking
+                print("  (listening: press Enter when you have finished)" if push_to_talk.toggle()
+                      else "  (got it)", flush=True)
+                continue
             feed.put(line)
 
     print(f"BTUF {'voice' if voice else 'chat'}: {'say or type' if voice else 'type'} what the robot should do; "
@@ -254,7 +271,7 @@ def _converse(args: argparse.Namespace, voice: bool) -> int:
         from dialogue.microphone import MicrophoneError
 
         try:
-            _start_listening(args, manager, feed, say)
+            push_to_talk = _start_listening(args, manager, feed, say)
         except MicrophoneError as error:
             say(f"{error.message} I will take typed phrases.")
 
@@ -417,6 +434,8 @@ def add_commands(commands) -> None:
     voice = commands.add_parser("voice", help="teach the robot by speaking", description=cmd_voice.__doc__)
     _add_session_options(voice)
     _add_asr_options(voice)
+    voice.add_argument("--push-to-talk", action="store_true",
+                       help="do not find speech by itself: press Enter to start and to end each command")
     voice.set_defaults(func=cmd_voice)
 
     rep = commands.add_parser("replay", help="run a transcript through the dialogue", description=cmd_replay.__doc__,

@@ -1,15 +1,19 @@
-"""Utterances from a microphone, cut out by voice-activity endpointing.
+"""Utterances from a microphone, cut out by voice-activity endpointing or push-to-talk.
 
-`Endpointer` is the logic alone — frames in, finished utterances out — so it
-is tested with synthesised audio and no device. `Microphone` feeds it from
-`sounddevice` at 16 kHz mono (recording at the device's own rate when it
-cannot do 16 kHz) and says plainly when there is no input device.
+`Endpointer` and `PushToTalk` are the logic alone — frames in, finished
+utterances out — so they are tested with synthesised audio and no device.
+`Endpointer` finds speech by itself; `PushToTalk` is the fallback for rooms
+too noisy for that: a key starts and ends each utterance. `Microphone`
+feeds either from `sounddevice` at 16 kHz mono (recording at the device's
+own rate when it cannot do 16 kHz) and says plainly when there is no input
+device.
 """
 
 from __future__ import annotations
 
+import threading
 from collections import deque
-from typing import Iterator
+from typing import Iterator, Protocol
 
 import numpy as np
 
@@ -18,15 +22,23 @@ from btuf import BTUFError
 from .audio import RATE, Audio, resample
 from .endpoint import FRAME
 
-__all__ = ["Endpointer", "Microphone", "MicrophoneError"]
+__all__ = ["Cutter", "Endpointer", "PushToTalk", "Microphone", "MicrophoneError"]
 
 
 class MicrophoneError(BTUFError):
     """No microphone, or one that cannot be opened, said in words."""
 
 
+class Cutter(Protocol):
+    """Something that cuts utterances out of a stream of 30 ms frames."""
+
+    def feed(self, frame: np.ndarray) -> Audio | None: ...
+
+
 class Endpointer:
     """Cuts utterances out of a stream of 30 ms frames with WebRTC's VAD."""
+
+    TOO_NOISY_AFTER = 2  # utterances in a row that only the length limit ended
 
     def __init__(self, aggressiveness: int = 2, start_frames: int = 3, end_silence_frames: int = 20,
                  lead_frames: int = 8, longest_seconds: float = 12.0) -> None:
@@ -41,6 +53,12 @@ class Endpointer:
         self._voiced_run = 0
         self._silent_run = 0
         self._floor: float | None = None  # the room's noise level, followed slowly
+        self._cut_short = 0  # utterances in a row that ran into the length limit
+
+    @property
+    def too_noisy(self) -> bool:
+        """True when the room never falls quiet enough to tell where speech ends: time for push-to-talk."""
+        return self._cut_short >= self.TOO_NOISY_AFTER
 
     @property
     def in_speech(self) -> bool:
@@ -59,7 +77,11 @@ class Endpointer:
             return None
         self._frames.append(frame)
         self._silent_run = 0 if voiced else self._silent_run + 1
-        if self._silent_run >= self.end_silence_frames or len(self._frames) >= self.longest:
+        if self._silent_run >= self.end_silence_frames:
+            self._cut_short = 0
+            return self._finish()
+        if len(self._frames) >= self.longest:
+            self._cut_short += 1
             return self._finish()
         return None
 
@@ -73,10 +95,62 @@ class Endpointer:
     def flush(self) -> Audio | None:
         return self._finish() if self._frames else None
 
+    def reset(self) -> None:
+        self._frames, self._voiced_run, self._silent_run = [], 0, 0
+        self._lead.clear()
+
     def _finish(self) -> Audio:
         samples = np.concatenate(self._frames)
         self._frames, self._voiced_run, self._silent_run = [], 0, 0
         return Audio(samples, RATE, 1)
+
+
+class PushToTalk:
+    """Utterances between two presses of a key: `toggle()` starts one, the next ends it.
+
+    Between utterances the frames go to `endpointer` when there is one, so
+    speech is still found by itself and the key is there for when the room
+    is too noisy. The key is read on another thread than the audio, so the
+    state is kept under a lock. An utterance that runs past
+    `longest_seconds` ends there.
+    """
+
+    def __init__(self, endpointer: Endpointer | None = None, longest_seconds: float = 20.0) -> None:
+        self.endpointer = endpointer
+        self.longest = int(longest_seconds * RATE / FRAME)
+        self._lock = threading.Lock()
+        self._talking = False
+        self._ended = False
+        self._frames: list[np.ndarray] = []
+
+    @property
+    def talking(self) -> bool:
+        return self._talking
+
+    def toggle(self) -> bool:
+        """Start or end an utterance; True when one has just started."""
+        with self._lock:
+            if self._talking:
+                self._talking, self._ended = False, True
+            else:
+                self._talking, self._frames = True, []
+                if self.endpointer is not None:
+                    self.endpointer.reset()  # what it had half-heard is part of this utterance now
+            return self._talking
+
+    def feed(self, frame: np.ndarray) -> Audio | None:
+        with self._lock:
+            if not (self._talking or self._ended):
+                return self.endpointer.feed(frame) if self.endpointer is not None else None
+            if self._talking:
+                self._frames.append(frame)
+                if len(self._frames) >= self.longest:
+                    self._talking, self._ended = False, True
+            if not self._ended:
+                return None
+            self._ended = False
+            frames, self._frames = self._frames, []
+        return Audio(np.concatenate(frames), RATE, 1) if frames else None
 
 
 class Microphone:
@@ -119,9 +193,10 @@ class Microphone:
         except self.sd.PortAudioError as exc:
             raise MicrophoneError(f"The microphone '{self.name}' stopped working: {exc}") from None
 
-    def utterances(self, endpointer: Endpointer | None = None) -> Iterator[Audio]:
-        endpointer = endpointer or Endpointer()
+    def utterances(self, cutter: Cutter | None = None) -> Iterator[Audio]:
+        """Utterances as `cutter` (an `Endpointer` unless given) finds them."""
+        cutter = cutter or Endpointer()
         for frame in self.frames():
-            utterance = endpointer.feed(frame)
+            utterance = cutter.feed(frame)
             if utterance is not None:
                 yield utterance

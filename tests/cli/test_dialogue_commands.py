@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import time
 from pathlib import Path
+
+import pytest
 
 from btuf import files
 
@@ -122,10 +125,6 @@ def test_no_arguments_lists_the_dialogue_commands():
 
 
 def test_transcribe_prints_one_json_line_per_file(tmp_path):
-    import shutil
-
-    import pytest
-
     if shutil.which("espeak-ng") is None:
         pytest.skip("espeak-ng makes the test audio")
     wav = tmp_path / "undo.wav"
@@ -139,9 +138,11 @@ def test_transcribe_prints_one_json_line_per_file(tmp_path):
     assert second == {"file": str(bad), "error": f"{bad} is not a PCM WAV file (file does not start with RIFF id)."}
 
 
-def test_voice_without_a_microphone_says_so_and_takes_typing(tmp_path):
+@pytest.mark.parametrize("options", [[], ["--push-to-talk"]], ids=["endpointing", "push-to-talk"])
+def test_voice_without_a_microphone_says_so_and_takes_typing(tmp_path, options):
     env = dict(os.environ, XDG_DATA_HOME=str(tmp_path / "data"), HOME=str(tmp_path))
-    result = subprocess.run([*BTUF, "voice", "--quiet", "--store", str(tmp_path / "store")], input="add free arm\nquit\n",
+    result = subprocess.run([*BTUF, "voice", "--quiet", *options, "--store", str(tmp_path / "store")],
+                            input="\nadd free arm\n\nquit\n",
                             capture_output=True, text=True, timeout=120, env=env)
     assert result.returncode == 0, result.stderr
     out = result.stdout

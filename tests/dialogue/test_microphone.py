@@ -10,7 +10,7 @@ import pytest
 
 from dialogue.audio import RATE, read_wav
 from dialogue.endpoint import FRAME, trim_to_speech
-from dialogue.microphone import Endpointer, Microphone, MicrophoneError
+from dialogue.microphone import Endpointer, Microphone, MicrophoneError, PushToTalk
 
 
 def frames_of(samples: np.ndarray):
@@ -67,3 +67,59 @@ def test_no_input_device_is_a_message(monkeypatch):
     monkeypatch.setattr(sounddevice, "query_devices", none)
     with pytest.raises(MicrophoneError, match="There is no microphone here"):
         Microphone()
+
+
+def tone(seconds: float, level: float = 8000) -> np.ndarray:
+    t = np.arange(int(RATE * seconds)) / RATE
+    return (level * np.sin(2 * np.pi * 220 * t) * (1 + 0.5 * np.sin(2 * np.pi * 3 * t))).astype(np.int16)
+
+
+def test_push_to_talk_keeps_what_is_between_the_presses():
+    key = PushToTalk()
+    stream = list(frames_of(tone(2.0)))
+    assert all(key.feed(f) is None for f in stream[:10])  # before the press: nothing is kept
+    assert key.toggle() is True and key.talking
+    assert all(key.feed(f) is None for f in stream[10:40])
+    assert key.toggle() is False
+    utterance = key.feed(stream[40])
+    assert utterance is not None and len(utterance.samples) == 30 * FRAME
+    assert key.feed(stream[41]) is None
+
+
+def test_push_to_talk_ends_a_forgotten_utterance_at_the_limit():
+    key = PushToTalk(longest_seconds=0.3)
+    key.toggle()
+    heard = [u for u in (key.feed(f) for f in frames_of(tone(1.0))) if u is not None]
+    assert len(heard) == 1 and abs(heard[0].seconds - 0.3) < 0.05 and not key.talking
+
+
+def test_between_presses_the_endpointer_still_listens():
+    """Speech is found by itself; a press takes over and the half-heard audio is not heard twice."""
+    rng = np.random.default_rng(1)
+    quiet = lambda seconds: rng.normal(0, 30, int(RATE * seconds)).astype(np.int16)  # noqa: E731
+    key = PushToTalk(Endpointer())
+    found = [u for u in (key.feed(f) for f in frames_of(np.concatenate([quiet(0.5), tone(1.0), quiet(1.0)]))) if u is not None]
+    assert len(found) == 1
+    half = list(frames_of(np.concatenate([quiet(0.5), tone(0.3)])))
+    assert all(key.feed(f) is None for f in half)
+    key.toggle()
+    pressed = [key.feed(f) for f in frames_of(tone(0.6))]
+    key.toggle()
+    pressed.append(key.feed(np.zeros(FRAME, dtype=np.int16)))
+    after = [u for u in (key.feed(f) for f in frames_of(quiet(1.0))) if u is not None]
+    assert [u.seconds for u in pressed if u is not None] == [pytest.approx(0.6, abs=0.05)] and after == []
+
+
+def test_a_room_that_never_falls_quiet_asks_for_push_to_talk(monkeypatch):
+    """Talk all around (the VAD hears voice in every frame): only the length limit ends utterances."""
+    endpointer = Endpointer(longest_seconds=1.0)
+    room = {"talking": True}
+    monkeypatch.setattr(endpointer, "_voiced", lambda frame: room["talking"])
+    frames = list(frames_of(np.zeros(RATE * 4, dtype=np.int16)))
+    cut = [u for u in (endpointer.feed(f) for f in frames) if u is not None]
+    assert len(cut) >= 2 and endpointer.too_noisy
+    while not endpointer.in_speech:
+        endpointer.feed(frames[0])
+    room["talking"] = False
+    ended = [u for u in (endpointer.feed(f) for f in frames[:30]) if u is not None]
+    assert ended and not endpointer.too_noisy  # an utterance that ended by itself: the room is fine again

@@ -80,13 +80,44 @@ class PocketSphinxRecognizer:
             Path(handle.name).unlink(missing_ok=True)
 
     CHUNK = 4000  # samples fed at a time (a quarter second), as a microphone would
+    # How far the cepstral mean's energy term may move in one utterance before it is decoded again.
+    # A new voice, microphone or room moves it by 3 to 10 at first (the first "run it" of a session
+    # was heard as nothing), and by under 1 once it has settled.
+    CMN_SETTLED = 1.5
 
     def recognise(self, audio: Audio, on_partial=None) -> Hypothesis:
-        """Decode `audio` as a stream of microphone-sized chunks; `on_partial(text)` hears partial results."""
+        """Decode `audio` as a stream of microphone-sized chunks; `on_partial(text)` hears partial results.
+
+        PocketSphinx follows the speaker's cepstral mean from utterance to
+        utterance. While it is still settling (a new voice or room), the
+        utterance is decoded a second time with the mean it has just
+        learned; that pass happens after the end of speech, so its time
+        counts as latency.
+        """
         prepared = time.perf_counter()
         # Both look at the whole utterance, so they run after it ended: their time counts as latency.
         data = audio.denoised().with_noise_floor().to_bytes()
-        preparing = time.perf_counter() - prepared
+        finish = time.perf_counter() - prepared
+        energy = self._mean_energy()
+        hyp, finishing = self._decode(data, on_partial)
+        finish += finishing
+        if abs(self._mean_energy() - energy) > self.CMN_SETTLED:
+            again = time.perf_counter()
+            hyp, _ = self._decode(data, None)
+            finish += time.perf_counter() - again
+        if hyp is None or not hyp.hypstr:
+            return Hypothesis("", 0.0, finish_seconds=finish)
+        # The best path's score as a probability. It is not calibrated: it falls with length, so long
+        # commands tend to be asked about, which is the safe side (normalised per word, it let 20% of
+        # out-of-grammar sentences through as edits). The lattice posterior `hyp.prob` was worse (about
+        # 0.01 for everything). tests/benchmarks/bench_speech.py measures what the thresholds do with it.
+        return Hypothesis(hyp.hypstr, min(1.0, max(0.0, float(hyp.best_score))), finish_seconds=finish)
+
+    def _mean_energy(self) -> float:
+        return float(self.decoder.get_cmn().split(",", 1)[0])
+
+    def _decode(self, data: bytes, on_partial):
+        """One pass over the audio; the hypothesis and the time taken after the last chunk arrived."""
         step = self.CHUNK * 2
         self.decoder.start_utt()
         last = max(0, (len(data) - 1) // step * step)
@@ -97,15 +128,7 @@ class PocketSphinxRecognizer:
         finished = time.perf_counter()  # the end of speech: only the last chunk is still to come
         self.decoder.process_raw(data[last:], False, False)
         self.decoder.end_utt()
-        hyp = self.decoder.hyp()
-        finish = preparing + time.perf_counter() - finished
-        if hyp is None or not hyp.hypstr:
-            return Hypothesis("", 0.0, finish_seconds=finish)
-        # The best path's score as a probability. It is not calibrated: it falls with length, so long
-        # commands tend to be asked about, which is the safe side (normalised per word, it let 20% of
-        # out-of-grammar sentences through as edits). The lattice posterior `hyp.prob` was worse (about
-        # 0.01 for everything). tests/benchmarks/bench_speech.py measures what the thresholds do with it.
-        return Hypothesis(hyp.hypstr, min(1.0, max(0.0, float(hyp.best_score))), finish_seconds=finish)
+        return self.decoder.hyp(), time.perf_counter() - finished
 
 
 def vosk_model_dir(given: str | os.PathLike[str] | None = None) -> Path:

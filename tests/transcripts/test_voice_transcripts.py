@@ -1,0 +1,55 @@
+"""Whole voice sessions: each ``@said/...wav`` line is spoken by espeak-ng into PocketSphinx.
+
+The transcripts in ``voice/`` name their audio by its words
+(``@said/run_it.wav`` is "run it"); the test speaks each one with espeak-ng
+(en-us, 150 words a minute) into a copy of the transcript's folder, then
+replays the session exactly as ``btuf replay`` would, checking the ``<``
+replies: confirmations asked and answered by voice, talk in the room asked
+again, and the thesis's two phases taught by voice.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from test_transcripts import replay_file
+
+HERE = Path(__file__).resolve().parent / "voice"
+TRANSCRIPTS = sorted(HERE.glob("*.txt"))
+
+pytestmark = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng speaks the operator's lines")
+
+
+def spoken_copy(transcript: Path, folder: Path) -> Path:
+    """The transcript in `folder`, with every audio file it names spoken there."""
+    folder.mkdir(parents=True, exist_ok=True)
+    copy = folder / transcript.name
+    shutil.copy(transcript, copy)
+    for line in transcript.read_text(encoding="utf-8").splitlines():
+        if line.startswith("@"):
+            wav = folder / line[1:].strip()
+            if not wav.exists():
+                wav.parent.mkdir(parents=True, exist_ok=True)
+                words = wav.stem.replace("_", " ")
+                subprocess.run(["espeak-ng", "-v", "en-us", "-s", "150", "-w", str(wav), words], check=True)
+    return copy
+
+
+@pytest.mark.parametrize("path", TRANSCRIPTS, ids=[p.stem for p in TRANSCRIPTS])
+def test_voice_transcript(path, tmp_path, registry):
+    manager, result = replay_file(spoken_copy(path, tmp_path / "audio"), tmp_path, registry)
+    assert result.checked > 0
+    assert not result.failures, "\n".join(f"line {f['line']}: expected {f['expected']!r}, got {f['reply']!r}"
+                                          for f in result.failures)
+
+
+def test_the_phases_by_voice_keep_the_typed_targets(tmp_path, registry):
+    """Answering the robot's questions is not an edit: AC stays 2 and 1, as typed."""
+    phase1, _ = replay_file(spoken_copy(HERE / "phase1.txt", tmp_path / "a1"), tmp_path / "1", registry)
+    phase2, _ = replay_file(spoken_copy(HERE / "phase2.txt", tmp_path / "a2"), tmp_path / "2", registry)
+    assert phase1.ac == 2 and phase1.tree.tbtn == 13
+    assert phase2.ac == 1 and phase2.run_reports[-1].outcome == "success"

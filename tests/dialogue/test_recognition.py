@@ -74,3 +74,17 @@ def test_words_the_dictionary_lacks_are_reported_and_left_out():
     registry.register(SkillSpec("Zorblax", SkillKind.ACTION, "zorblax the cube", ("zorblax the cube", "spin the cube")))
     recognizer = PocketSphinxRecognizer(Understanding(registry).grammar)
     assert recognizer.unknown_words == ["zorblax"]  # named, not silently dropped; "spin the cube" stays speakable
+
+
+def test_a_fresh_recogniser_hears_its_first_command(understanding):
+    """The first utterance meets a cepstral mean made for another voice; it is decoded again once the mean has moved."""
+    from pathlib import Path
+
+    from dialogue.endpoint import trim_to_speech
+
+    audio = trim_to_speech(read_wav(Path(__file__).parent / "audio" / "run_it.wav"))
+    fresh = PocketSphinxRecognizer(understanding.grammar)
+    assert fresh.recognise(audio).text == "run it"
+    stale = PocketSphinxRecognizer(understanding.grammar)
+    stale.CMN_SETTLED = float("inf")  # one pass only, as PocketSphinx alone does
+    assert stale.recognise(audio).text != "run it"

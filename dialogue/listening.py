@@ -11,6 +11,10 @@ words had to be snapped, times the parser's — decides:
 * **repeat** — "Sorry, I did not catch that": nothing heard, out-of-grammar
   speech (people talking in the room), or too unsure. It never becomes an edit.
 
+Out-of-grammar speech is told by the recogniser's garbage path where it has
+one: words that fit badly what a free phone decoder heard (`Hypothesis.fit`)
+are taken for talk in the room unless the recogniser was fairly sure.
+
 The thresholds are the benchmark's to tune (tests/benchmarks/bench_speech.py).
 """
 
@@ -32,6 +36,11 @@ HIGH = 0.85  # destructive commands are applied without asking only above this
 APPLY = 0.55  # other commands
 CONFIRM = 0.05  # below this, ask to repeat
 SNAP = 75  # how close (rapidfuzz ratio) misheard words must be to a grammar sentence
+# Below this fit, and below SURE confidence, the words are taken for talk that is not a command.
+# Chosen on voices and sentences the benchmark does not use: it turned away 75% of such talk that
+# was otherwise asked about, and 3% of commands heard right in quiet.
+FIT_FLOOR = 0.20
+SURE = 0.5
 DESTRUCTIVE = {"remove", "move", "load", "new"}
 EDIT_KINDS = {"add_action", "add_condition", "add_chain", "remove", "move", "add_alternative", "undo", "redo", "new", "load"}
 ANSWERS = {"yes", "no"}
@@ -53,6 +62,8 @@ class Heard:
 def decide(hypothesis: Hypothesis, understanding: Understanding, tree: Tree | None = None) -> Heard:
     if not hypothesis.text.strip():
         return Heard("", "", 0.0, "repeat")
+    if hypothesis.fit is not None and hypothesis.fit < FIT_FLOOR and hypothesis.confidence < SURE:
+        return Heard(hypothesis.text, hypothesis.text, 0.0, "repeat")  # talk in the room, not a command
     parsed = understanding.parse(hypothesis.text, tree)
     text, snapped = parsed.text or hypothesis.text, 1.0
     if not parsed.understood and parsed.question and parsed.text:

@@ -26,6 +26,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
 
+from rapidfuzz.distance import Levenshtein
+
 from btuf import BTUFError
 
 from .audio import Audio
@@ -45,6 +47,9 @@ class Hypothesis:
     confidence: float
     alternatives: tuple[str, ...] = field(default_factory=tuple)
     finish_seconds: float = 0.0  # decoding time after the last audio arrived: the recogniser's share of latency
+    # How well the words heard match the sounds heard with no grammar at all (0 to 1), where the
+    # recogniser can tell: speech that is not a command fits the grammar's words badly.
+    fit: float | None = None
 
 
 class Recognizer(Protocol):
@@ -74,6 +79,13 @@ class PocketSphinxRecognizer:
             # No lattice best-path pass at the end of an utterance: it costs seconds on long commands
             # and the FSG search's own best path is what we use.
             self.decoder = Decoder(jsgf=handle.name, loglevel="FATAL", bestpath=False)
+            # The garbage path: the same audio decoded as free phones (PocketSphinx's phone bigram), to
+            # see whether the grammar's words are what was said or only the nearest sentence to it.
+            # The weights were chosen on voices and sentences the benchmark does not use.
+            from pocketsphinx import get_model_path
+
+            phones = Path(get_model_path()) / "en-us" / "en-us-phone.lm.bin"
+            self.phone_loop = Decoder(allphone=str(phones), loglevel="FATAL", bestpath=False, lw=2.0, beam=1e-20, pbeam=1e-20)
         except RuntimeError as exc:
             raise RecognitionError(f"PocketSphinx could not load the grammar: {exc}") from None
         finally:
@@ -111,7 +123,14 @@ class PocketSphinxRecognizer:
         # commands tend to be asked about, which is the safe side (normalised per word, it let 20% of
         # out-of-grammar sentences through as edits). The lattice posterior `hyp.prob` was worse (about
         # 0.01 for everything). tests/benchmarks/bench_speech.py measures what the thresholds do with it.
-        return Hypothesis(hyp.hypstr, min(1.0, max(0.0, float(hyp.best_score))), finish_seconds=finish)
+        return Hypothesis(hyp.hypstr, min(1.0, max(0.0, float(hyp.best_score))), finish_seconds=finish,
+                          fit=self._fit(hyp.hypstr))
+
+    def _fit(self, text: str) -> float:
+        """1 minus the edit distance between the words' phones and the phone loop's, as a share of the longer."""
+        said = [phone for word in text.split() for phone in _pronunciation(word)]
+        heard = [segment.word for segment in self.phone_loop.seg() if segment.word not in NOT_PHONES]
+        return 1.0 - Levenshtein.normalized_distance(said, heard) if said else 0.0
 
     def _mean_energy(self) -> float:
         return float(self.decoder.get_cmn().split(",", 1)[0])
@@ -119,15 +138,19 @@ class PocketSphinxRecognizer:
     def _decode(self, data: bytes, on_partial):
         """One pass over the audio; the hypothesis and the time taken after the last chunk arrived."""
         step = self.CHUNK * 2
-        self.decoder.start_utt()
+        self.phone_loop.set_cmn(self.decoder.get_cmn())  # the grammar decoder's mean is the one kept up to date
+        for decoder in (self.decoder, self.phone_loop):
+            decoder.start_utt()
         last = max(0, (len(data) - 1) // step * step)
         for start in range(0, last, step):
-            self.decoder.process_raw(data[start:start + step], False, False)
+            for decoder in (self.decoder, self.phone_loop):
+                decoder.process_raw(data[start:start + step], False, False)
             if on_partial is not None and self.decoder.hyp() is not None:
                 on_partial(self.decoder.hyp().hypstr)
         finished = time.perf_counter()  # the end of speech: only the last chunk is still to come
-        self.decoder.process_raw(data[last:], False, False)
-        self.decoder.end_utt()
+        for decoder in (self.decoder, self.phone_loop):
+            decoder.process_raw(data[last:], False, False)
+            decoder.end_utt()
         return self.decoder.hyp(), time.perf_counter() - finished
 
 
@@ -206,18 +229,31 @@ class VoskRecognizer:
         return Hypothesis(text, confidence, finish_seconds=finish)
 
 
-_DICTIONARY: set[str] | None = None
+NOT_PHONES = {"SIL", "+NSN+", "+SPN+", "(NULL)"}  # silence and noise in the phone loop's output
+_DICTIONARY: dict[str, list[str]] | None = None
 
 
-def _in_dictionary(word: str) -> bool:
+def _dictionary() -> dict[str, list[str]]:
+    """PocketSphinx's pronouncing dictionary: each word's first pronunciation."""
     global _DICTIONARY
     if _DICTIONARY is None:
         from pocketsphinx import get_model_path
 
         path = Path(get_model_path()) / "en-us" / "cmudict-en-us.dict"
+        _DICTIONARY = {}
         with open(path, encoding="utf-8", errors="replace") as handle:
-            _DICTIONARY = {line.split(" ", 1)[0] for line in handle if line.strip()}
-    return word in _DICTIONARY
+            for line in handle:
+                word, *phones = line.split()
+                _DICTIONARY.setdefault(word, phones)
+    return _DICTIONARY
+
+
+def _in_dictionary(word: str) -> bool:
+    return word in _dictionary()
+
+
+def _pronunciation(word: str) -> list[str]:
+    return _dictionary().get(word, [])
 
 
 def _without_word(jsgf: str, word: str) -> str:

@@ -8,7 +8,7 @@ import subprocess
 import pytest
 
 from btuf import NullWorld, TreeStore
-from dialogue.listening import APPLY, HIGH, decide
+from dialogue.listening import APPLY, FIT_FLOOR, HIGH, SURE, decide
 from dialogue.manager import DialogueManager
 from dialogue.recognition import Hypothesis
 from dialogue.understanding import Understanding
@@ -39,6 +39,14 @@ def test_unsure_or_empty_or_out_of_grammar_is_asked_again(understanding):
     assert decide(Hypothesis("", 0.0), understanding).decision == "repeat"
     chatter = decide(Hypothesis("so what did you have for lunch today", 0.9), understanding)
     assert chatter.decision == "repeat" and chatter.intents == []
+
+
+def test_words_that_fit_the_sounds_badly_are_talk_in_the_room(understanding):
+    unsure, sure = SURE / 2, (SURE + 1) / 2
+    assert decide(Hypothesis("move step two to position one", unsure, fit=FIT_FLOOR / 2), understanding).decision == "repeat"
+    assert decide(Hypothesis("move step two to position one", unsure, fit=FIT_FLOOR * 2), understanding).decision == "confirm"
+    assert decide(Hypothesis("move step two to position one", sure, fit=FIT_FLOOR / 2), understanding).decision == "confirm"
+    assert decide(Hypothesis("move step two to position one", unsure), understanding).decision == "confirm"  # no garbage path
 
 
 def test_words_outside_the_grammar_are_snapped_to_it(understanding):

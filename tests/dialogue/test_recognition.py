@@ -88,3 +88,19 @@ def test_a_fresh_recogniser_hears_its_first_command(understanding):
     stale = PocketSphinxRecognizer(understanding.grammar)
     stale.CMN_SETTLED = float("inf")  # one pass only, as PocketSphinx alone does
     assert stale.recognise(audio).text != "run it"
+
+
+@needs_espeak
+def test_talk_in_the_room_fits_the_grammar_worse_than_a_command(tmp_path, understanding):
+    """The phone loop's fit: how well the words heard match the sounds, with no grammar at all."""
+    import subprocess
+
+    from dialogue.endpoint import trim_to_speech
+
+    recognizer = PocketSphinxRecognizer(understanding.grammar)
+    fits = {}
+    for name, text in (("command", "put lift object before inspect object"), ("talk", "where did i put my glasses")):
+        wav = tmp_path / f"{name}.wav"
+        subprocess.run(["espeak-ng", "-v", "en-us", "-s", "150", "-w", str(wav), text], check=True)
+        fits[name] = recognizer.recognise(trim_to_speech(read_wav(wav))).fit
+    assert 0.0 <= fits["talk"] < fits["command"] <= 1.0

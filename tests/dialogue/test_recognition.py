@@ -91,16 +91,16 @@ def test_a_fresh_recogniser_hears_its_first_command(understanding):
 
 
 @needs_espeak
-def test_talk_in_the_room_fits_the_grammar_worse_than_a_command(tmp_path, understanding):
-    """The phone loop's fit: how well the words heard match the sounds, with no grammar at all."""
+def test_the_words_said_fit_the_sounds_better_than_other_words(tmp_path, understanding):
+    """The phone loop's fit: how well words match the sounds heard with no grammar at all."""
     import subprocess
 
     from dialogue.endpoint import trim_to_speech
 
     recognizer = PocketSphinxRecognizer(understanding.grammar)
-    fits = {}
-    for name, text in (("command", "put lift object before inspect object"), ("talk", "where did i put my glasses")):
-        wav = tmp_path / f"{name}.wav"
-        subprocess.run(["espeak-ng", "-v", "en-us", "-s", "150", "-w", str(wav), text], check=True)
-        fits[name] = recognizer.recognise(trim_to_speech(read_wav(wav))).fit
-    assert 0.0 <= fits["talk"] < fits["command"] <= 1.0
+    wav = tmp_path / "command.wav"
+    subprocess.run(["espeak-ng", "-v", "en-us", "-s", "150", "-w", str(wav), "put lift object before inspect object"], check=True)
+    heard = recognizer.recognise(trim_to_speech(read_wav(wav)))
+    assert heard.text == "put lift object before inspect object"
+    other = recognizer._fit("where did i put my glasses")  # the phone loop still holds this utterance
+    assert 0.0 <= other < heard.fit <= 1.0

@@ -1,0 +1,85 @@
+"""Choose how out-of-grammar speech is told apart: the fit floor and the confidence it yields to.
+
+Run with `.venv/bin/python tests/benchmarks/tune_speech_rejection.py`. It speaks the benchmark's
+commands with *other* espeak-ng voices and rate than `bench_speech.py` uses, clean and at 10 dB,
+plus room talk the benchmark does not contain, and prints, for a grid of `FIT_FLOOR` and `SURE`
+(dialogue/listening.py), how much room talk would still be asked about as a command and how many
+commands heard right would be asked again. The values in listening.py were chosen from this,
+so the benchmark stays a held-out measurement. Asserts nothing.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import bench_speech as bench  # noqa: E402
+
+from dialogue.audio import RATE, Audio  # noqa: E402
+from dialogue.endpoint import trim_to_speech  # noqa: E402
+from dialogue.listening import decide  # noqa: E402
+from dialogue.recognition import PocketSphinxRecognizer  # noqa: E402
+from dialogue.understanding import Understanding  # noqa: E402
+from skills import load_registry  # noqa: E402
+
+VOICES = ["en-gb-x-rp", "en-us-nyc+f2", "en-029", "en-gb-x-gbclan+m3"]
+RATE_WPM = 160
+ROOM_TALK = [
+    "shall we go for a walk after lunch", "the grandchildren are staying over this weekend",
+    "i need to call the plumber about the sink", "have you fed the dog yet", "it looks like it is going to rain",
+    "put the kettle on would you", "i cannot find the remote control", "what time does the pharmacy close",
+    "my knee has been hurting all week", "we are out of milk and bread", "that film was far too long",
+    "remember to water the plants", "the neighbours are having a party", "can you hear that noise outside",
+    "i will have the soup please",
+]
+
+
+def main() -> None:
+    understanding = Understanding(load_registry(plugins=False), ["pick and place"])
+    recognizer = PocketSphinxRecognizer(understanding.grammar)
+    rng = np.random.default_rng(1)
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="btuf-tune-") as scratch:
+        folder = Path(scratch)
+        noises = {"white": rng.normal(0, 3000, RATE * 30), "babble": bench.babble_track(folder)}
+        for condition in ("clean", "white", "babble"):
+            for voice in VOICES:
+                for i, command in enumerate(bench.COMMANDS):
+                    clean = bench.speak(command, voice, RATE_WPM, folder / f"{voice}-{i}.wav").samples
+                    samples = clean if condition == "clean" else bench.mix(clean, noises[condition], 10, rng)
+                    rows.append(measure(recognizer, understanding, Audio(samples, RATE, 1), condition, command))
+        for voice in VOICES:
+            for i, sentence in enumerate(ROOM_TALK):
+                audio = bench.speak(sentence, voice, RATE_WPM, folder / f"talk-{voice}-{i}.wav")
+                rows.append(measure(recognizer, understanding, audio, "talk", None))
+    talk = [r for r in rows if r["condition"] == "talk" and r["decision"] != "repeat"]
+    print(f"room talk asked about or applied with no garbage path: {len(talk)} of {len(ROOM_TALK) * len(VOICES)}")
+    for floor in np.arange(0.10, 0.32, 0.02):
+        for sure in (0.4, 0.5, 0.6, 1.01):
+            rejected = lambda r: r["fit"] is not None and r["fit"] < floor and r["confidence"] < sure  # noqa: E731
+            kept = sum(not rejected(r) for r in talk) / (len(ROOM_TALK) * len(VOICES))
+            lost = {c: lost_share(rows, c, rejected) for c in ("clean", "white", "babble")}
+            print(f"FIT_FLOOR {floor:.2f} SURE {sure:.2f}: room talk still asked about {100 * kept:4.1f}% | commands "
+                  "heard right and turned away: " + ", ".join(f"{c} {100 * v:.1f}%" for c, v in lost.items()))
+
+
+def measure(recognizer, understanding, audio, condition, command) -> dict:
+    hypothesis = recognizer.recognise(trim_to_speech(audio))
+    heard = decide(dataclasses.replace(hypothesis, fit=None), understanding)  # the decision without the garbage path
+    exact = command is not None and heard.intents == understanding.parse(command).intents
+    return {"condition": condition, "exact": exact, "decision": heard.decision, "confidence": hypothesis.confidence,
+            "fit": hypothesis.fit}
+
+
+def lost_share(rows, condition, rejected) -> float:
+    right = [r for r in rows if r["condition"] == condition and r["exact"]]
+    return sum(rejected(r) for r in right) / max(1, len(right))
+
+
+if __name__ == "__main__":
+    main()

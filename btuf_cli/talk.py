@@ -490,8 +490,9 @@ def cmd_transcribe(args: argparse.Namespace) -> int:
             status = EXIT_ERROR
             continue
         heard = decide(hypothesis, understanding)
+        fit = None if hypothesis.fit is None else round(hypothesis.fit, 4)
         print(json.dumps({"file": path, "text": hypothesis.text, "confidence": round(hypothesis.confidence, 4),
-                          "intents": heard.intents, "understood_as": heard.text, "decision": heard.decision}),
+                          "fit": fit, "intents": heard.intents, "understood_as": heard.text, "decision": heard.decision}),
               flush=True)
     return status
 

@@ -4,7 +4,9 @@
 confidence, and alternatives. The PocketSphinx backend decodes with the JSGF
 that `dialogue.grammar` writes, so what it hears is always a sentence of
 the grammar (or nothing); words its dictionary lacks are reported when it
-starts, never silently dropped.
+starts, never silently dropped. Beside it runs a garbage path: a phone
+loop over the same audio, whose phones the words heard must fit
+(`Hypothesis.fit`) for talk in the room to be told from a command.
 
 The Vosk backend takes the grammar's phrase list (with ``[unk]`` when the
 model has it) through ``KaldiRecognizer(model, rate, grammar)``. Only models
@@ -13,7 +15,9 @@ runtime grammar; a model with a fixed ``HCLG.fst`` would silently decode
 its whole vocabulary, so it is refused. Words the model does not know are
 listed when it starts, and the phrases that use them are left out.
 
-Still to come (issue 5): calibrated confidences and the speech benchmark.
+PocketSphinx's confidence is its best path's score, which is not calibrated
+(see `PocketSphinxRecognizer.recognise`); tests/benchmarks/bench_speech.py
+measures what the thresholds in `dialogue.listening` do with it.
 """
 
 from __future__ import annotations

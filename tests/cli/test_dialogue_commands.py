@@ -134,7 +134,7 @@ def test_transcribe_prints_one_json_line_per_file(tmp_path):
     result = btuf("transcribe", wav, bad, "--json")
     assert result.returncode == 1 and "Traceback" not in result.stderr
     first, second = (json.loads(line) for line in result.stdout.splitlines())
-    assert first["file"] == str(wav) and {"text", "confidence", "intents"} <= first.keys()
+    assert first["file"] == str(wav) and {"text", "confidence", "fit", "intents"} <= first.keys()
     assert second == {"file": str(bad), "error": f"{bad} is not a PCM WAV file (file does not start with RIFF id)."}
 
 

@@ -100,15 +100,16 @@ class PocketSphinxRecognizer:
     # A new voice, microphone or room moves it by 3 to 10 at first (the first "run it" of a session
     # was heard as nothing), and by under 1 once it has settled.
     CMN_SETTLED = 1.5
+    SURE_ENOUGH = 0.5  # a first pass heard at least this well is kept: a second costs latency
 
     def recognise(self, audio: Audio, on_partial=None) -> Hypothesis:
         """Decode `audio` as a stream of microphone-sized chunks; `on_partial(text)` hears partial results.
 
         PocketSphinx follows the speaker's cepstral mean from utterance to
-        utterance. While it is still settling (a new voice or room), the
-        utterance is decoded a second time with the mean it has just
-        learned; that pass happens after the end of speech, so its time
-        counts as latency.
+        utterance. While it is still settling (a new voice or room), an
+        utterance heard badly is decoded a second time with the mean it
+        has just learned; that pass happens after the end of speech, so its
+        time counts as latency.
         """
         prepared = time.perf_counter()
         # Both look at the whole utterance, so they run after it ended: their time counts as latency.
@@ -117,7 +118,8 @@ class PocketSphinxRecognizer:
         energy = self._mean_energy()
         hyp, finishing = self._decode(data, on_partial)
         finish += finishing
-        if abs(self._mean_energy() - energy) > self.CMN_SETTLED:
+        unsure = hyp is None or not hyp.hypstr or hyp.best_score < self.SURE_ENOUGH
+        if unsure and abs(self._mean_energy() - energy) > self.CMN_SETTLED:
             again = time.perf_counter()
             hyp, _ = self._decode(data, None)
             finish += time.perf_counter() - again

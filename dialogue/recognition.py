@@ -25,7 +25,6 @@ from __future__ import annotations
 import json
 import os
 import tempfile
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
@@ -50,7 +49,6 @@ class Hypothesis:
     text: str
     confidence: float
     alternatives: tuple[str, ...] = field(default_factory=tuple)
-    finish_seconds: float = 0.0  # decoding time after the last audio arrived: the recogniser's share of latency
     # How well the words heard match the sounds heard with no grammar at all (0 to 1), where the
     # recogniser can tell: speech that is not a command fits the grammar's words badly.
     fit: float | None = None
@@ -103,34 +101,34 @@ class PocketSphinxRecognizer:
     SURE_ENOUGH = 0.5  # a first pass heard at least this well is kept: a second costs latency
 
     def recognise(self, audio: Audio, on_partial=None) -> Hypothesis:
-        """Decode `audio` as a stream of microphone-sized chunks; `on_partial(text)` hears partial results.
+        """Decode one utterance in microphone-sized chunks; `on_partial(text)` hears partial results.
+
+        The utterance is cleaned first (spectral subtraction, and a noise
+        floor for digitally silent audio), and both look at all of it, so
+        everything here happens after the speech ended: all of it counts as
+        latency. (A cleaner that looks only backwards, so decoding could
+        run while the person speaks, cost 6 to 7 points of accuracy on
+        clean espeak-ng commands; it is not used.)
 
         PocketSphinx follows the speaker's cepstral mean from utterance to
         utterance. While it is still settling (a new voice or room), an
         utterance heard badly is decoded a second time with the mean it
-        has just learned; that pass happens after the end of speech, so its
-        time counts as latency.
+        has just learned.
         """
-        prepared = time.perf_counter()
-        # Both look at the whole utterance, so they run after it ended: their time counts as latency.
         data = audio.denoised().with_noise_floor().to_bytes()
-        finish = time.perf_counter() - prepared
         energy = self._mean_energy()
-        hyp, finishing = self._decode(data, on_partial)
-        finish += finishing
+        hyp = self._decode(data, on_partial)
         unsure = hyp is None or not hyp.hypstr or hyp.best_score < self.SURE_ENOUGH
         if unsure and abs(self._mean_energy() - energy) > self.CMN_SETTLED:
-            again = time.perf_counter()
-            hyp, _ = self._decode(data, None)
-            finish += time.perf_counter() - again
+            hyp = self._decode(data, None)
         if hyp is None or not hyp.hypstr:
-            return Hypothesis("", 0.0, finish_seconds=finish)
+            return Hypothesis("", 0.0)
         # The best path's score as a probability. It is not calibrated: it falls with length, so long
         # commands tend to be asked about, which is the safe side (normalised per word, it let 20% of
         # out-of-grammar sentences through as edits). The lattice posterior `hyp.prob` was worse (about
         # 0.01 for everything). tests/benchmarks/bench_speech.py measures what the thresholds do with it.
-        return Hypothesis(hyp.hypstr, min(1.0, max(0.0, float(hyp.best_score))), finish_seconds=finish,
-                          fit=self._fit(hyp.hypstr))
+        confidence, fit = min(1.0, max(0.0, float(hyp.best_score))), self._fit(hyp.hypstr)
+        return Hypothesis(hyp.hypstr, confidence, fit=fit)
 
     def _fit(self, text: str) -> float:
         """1 minus the edit distance between the words' phones and the phone loop's, as a share of the longer."""
@@ -142,7 +140,7 @@ class PocketSphinxRecognizer:
         return float(self.decoder.get_cmn().split(",", 1)[0])
 
     def _decode(self, data: bytes, on_partial):
-        """One pass over the audio; the hypothesis and the time taken after the last chunk arrived."""
+        """One pass of both decoders over the audio, a chunk at a time; the grammar's hypothesis."""
         step = self.CHUNK * 2
         self.phone_loop.set_cmn(self.decoder.get_cmn())  # the grammar decoder's mean is the one kept up to date
         for decoder in (self.decoder, self.phone_loop):
@@ -153,11 +151,10 @@ class PocketSphinxRecognizer:
                 decoder.process_raw(data[start:start + step], False, False)
             if on_partial is not None and self.decoder.hyp() is not None:
                 on_partial(self.decoder.hyp().hypstr)
-        finished = time.perf_counter()  # the end of speech: only the last chunk is still to come
         for decoder in (self.decoder, self.phone_loop):
             decoder.process_raw(data[last:], False, False)
             decoder.end_utt()
-        return self.decoder.hyp(), time.perf_counter() - finished
+        return self.decoder.hyp()
 
 
 def vosk_model_dir(given: str | os.PathLike[str] | None = None) -> Path:
@@ -209,7 +206,10 @@ class VoskRecognizer:
         return recognizer
 
     def recognise(self, audio: Audio, on_partial=None) -> Hypothesis:
-        """Decode `audio` in microphone-sized chunks; `on_partial(text)` hears the partial results."""
+        """Decode one utterance in microphone-sized chunks; `on_partial(text)` hears the partial results.
+
+        It is given the utterance once it has ended, so all of the decoding counts as latency.
+        """
         recognizer = self.stream()
         data = audio.to_bytes()
         pieces: list[dict] = []
@@ -220,19 +220,17 @@ class VoskRecognizer:
                 pieces.append(json.loads(recognizer.Result()))
             elif on_partial is not None:
                 on_partial(json.loads(recognizer.PartialResult()).get("partial", ""))
-        finished = time.perf_counter()
         if recognizer.AcceptWaveform(data[last:]):
             pieces.append(json.loads(recognizer.Result()))
         pieces.append(json.loads(recognizer.FinalResult()))
-        finish = time.perf_counter() - finished
         words = [w for piece in pieces for w in piece.get("result", [])]
         text = " ".join(w["word"] for w in words)
         if not words:
-            return Hypothesis("", 0.0, finish_seconds=finish)
+            return Hypothesis("", 0.0)
         confidence = min(float(w.get("conf", 0.0)) for w in words)
         if any(w["word"] == "[unk]" for w in words):
             confidence = 0.0  # out-of-grammar speech
-        return Hypothesis(text, confidence, finish_seconds=finish)
+        return Hypothesis(text, confidence)
 
 
 NOT_PHONES = {"SIL", "+NSN+", "+SPN+", "(NULL)"}  # silence and noise in the phone loop's output

@@ -10,15 +10,16 @@ The corpus is made here, in a temporary folder, not committed:
 
 Per condition it reports command accuracy (intents and every slot exact), how
 often the decision was to apply, confirm or ask again, the real-time factor of
-decoding, and the latency from the end of speech to the decision (p50, p95:
-audio is fed in quarter-second chunks as a microphone delivers it, and latency
-is what is left to do after the last chunk, which holds while RTF < 1). For
+decoding, and the latency from the end of the utterance to the decision (p50,
+p95): the recogniser is given each utterance once it has ended, as `btuf voice`
+does, and cleans and decodes all of it then. (The endpointer's 600 ms of
+silence that tells an utterance has ended come before that.) For
 out-of-grammar speech: how often it would have become an edit (applied, or
 asked about) and how often it was applied without asking. Asserts nothing.
 
 Targets (issue 5): >= 97% clean, >= 93% at 10 dB, >= 85% at 5 dB; out-of-grammar
 speech accepted as an edit <= 5% and never applied without a confirmation;
-end of speech to reply p95 < 300 ms.
+end of the utterance to reply p95 < 300 ms.
 """
 
 from __future__ import annotations
@@ -137,9 +138,7 @@ def main() -> None:
                         decoded = time.perf_counter()
                         heard = decide(hypothesis, understanding)
                         done = time.perf_counter()
-                        # End of speech to decision: what decoding still had to do once the last audio
-                        # arrived (the rest happens while the person speaks, when RTF < 1), then deciding.
-                        latency = hypothesis.finish_seconds + (done - decoded)
+                        latency = done - started  # the utterance has ended: cleaning, decoding, deciding
                         want = understanding.parse(command).intents
                         rows.append({"voice": voice, "rate": rate, "command": command, "heard": hypothesis.text,
                                      "exact": heard.intents == want, "decision": heard.decision,

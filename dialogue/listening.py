@@ -15,7 +15,8 @@ Out-of-grammar speech is told by the recogniser's garbage path where it has
 one: words that fit badly what a free phone decoder heard (`Hypothesis.fit`)
 are taken for talk in the room unless the recogniser was fairly sure.
 
-The thresholds are the benchmark's to tune (tests/benchmarks/bench_speech.py).
+tests/benchmarks/bench_speech.py measures what the thresholds do; the garbage
+path's were chosen with tests/benchmarks/tune_speech_rejection.py.
 """
 
 from __future__ import annotations

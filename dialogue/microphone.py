@@ -101,7 +101,7 @@ class Endpointer:
 
     def _finish(self) -> Audio:
         samples = np.concatenate(self._frames)
-        self._frames, self._voiced_run, self._silent_run = [], 0, 0
+        self.reset()
         return Audio(samples, RATE, 1)
 
 

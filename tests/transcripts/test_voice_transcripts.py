@@ -39,17 +39,31 @@ def spoken_copy(transcript: Path, folder: Path) -> Path:
     return copy
 
 
+@pytest.fixture(scope="module")
+def replayed(tmp_path_factory, registry):
+    """Each voice transcript spoken and replayed once, shared by the tests that look at it."""
+    sessions = {}
+
+    def replay(name: str):
+        if name not in sessions:
+            folder = tmp_path_factory.mktemp(name)
+            sessions[name] = replay_file(spoken_copy(HERE / f"{name}.txt", folder / "audio"), folder, registry)
+        return sessions[name]
+
+    return replay
+
+
 @pytest.mark.parametrize("path", TRANSCRIPTS, ids=[p.stem for p in TRANSCRIPTS])
-def test_voice_transcript(path, tmp_path, registry):
-    manager, result = replay_file(spoken_copy(path, tmp_path / "audio"), tmp_path, registry)
+def test_voice_transcript(path, replayed):
+    manager, result = replayed(path.stem)
     assert result.checked > 0
     assert not result.failures, "\n".join(f"line {f['line']}: expected {f['expected']!r}, got {f['reply']!r}"
                                           for f in result.failures)
 
 
-def test_the_phases_by_voice_keep_the_typed_targets(tmp_path, registry):
+def test_the_phases_by_voice_keep_the_typed_targets(replayed):
     """Answering the robot's questions is not an edit: AC stays 2 and 1, as typed."""
-    phase1, _ = replay_file(spoken_copy(HERE / "phase1.txt", tmp_path / "a1"), tmp_path / "1", registry)
-    phase2, _ = replay_file(spoken_copy(HERE / "phase2.txt", tmp_path / "a2"), tmp_path / "2", registry)
+    phase1, _ = replayed("phase1")
+    phase2, _ = replayed("phase2")
     assert phase1.ac == 2 and phase1.tree.tbtn == 13
     assert phase2.ac == 1 and phase2.run_reports[-1].outcome == "success"

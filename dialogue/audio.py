@@ -38,58 +38,6 @@ class Audio:
     def to_bytes(self) -> bytes:
         return self.samples.astype("<i2").tobytes()
 
-    def denoised(self, over: float = 1.5) -> "Audio":
-        """Steady background noise taken out by spectral subtraction.
-
-        The noise spectrum is the average of the quietest 15% of 32 ms frames
-        (the pauses), subtracted `over` times from every frame's magnitude,
-        never below a twentieth of it (which keeps "musical noise" down).
-        In a first measurement it took PocketSphinx from 48% to 68% of
-        commands right in white noise at 10 dB; audio without noise is left
-        as it is.
-        """
-        size, hop = 512, 128
-        x = self.samples.astype(float)
-        if len(x) < size * 4:
-            return self
-        window = np.hanning(size)
-        starts = range(0, len(x) - size, hop)
-        spectra = np.fft.rfft(np.stack([x[i:i + size] * window for i in starts]), axis=1)
-        magnitude, phase = np.abs(spectra), np.angle(spectra)
-        level = np.sqrt((magnitude ** 2).sum(axis=1))
-        quiet = level <= np.percentile(level, 15)
-        noise = magnitude[quiet].mean(axis=0)
-        if not noise.any() or level[quiet].mean() > 0.5 * np.percentile(level, 90):
-            return self  # digitally silent pauses, or no pauses to learn the noise from: leave it
-        cleaned = np.maximum(magnitude - over * noise, 0.05 * magnitude)
-        frames = np.fft.irfft(cleaned * np.exp(1j * phase), n=size, axis=1)
-        out, weight = np.zeros(len(x)), np.zeros(len(x))
-        for frame, start in zip(frames, starts):
-            out[start:start + size] += frame * window
-            weight[start:start + size] += window ** 2
-        out = out / np.maximum(weight, 1e-3)
-        return Audio(np.clip(np.round(out), -32768, 32767).astype(np.int16), self.source_rate, self.source_channels)
-
-    def with_noise_floor(self) -> "Audio":
-        """The audio with a faint noise floor where it has none.
-
-        Synthesised or gated recordings fall digitally silent between words,
-        which an acoustic model trained on real rooms has never heard:
-        PocketSphinx mis-hears such audio badly (38% of espeak-ng commands
-        right, against 85% with a noise floor about 19 dB below the speech).
-        Recordings that already have a floor are returned unchanged.
-        """
-        x = self.samples.astype(float)
-        rms = float(np.sqrt(np.mean(x ** 2))) if len(x) else 0.0
-        if rms == 0.0:
-            return self
-        frames = x[: len(x) // 160 * 160].reshape(-1, 160)
-        quietest = np.percentile(np.sqrt(np.mean(frames ** 2, axis=1)), 10) if len(frames) else 0.0
-        if quietest > rms / 9:  # it has a floor already
-            return self
-        noise = np.random.default_rng(len(x)).normal(0.0, rms / 9, len(x))  # the same audio always gets the same floor
-        return Audio(np.clip(np.round(x + noise), -32768, 32767).astype(np.int16), self.source_rate, self.source_channels)
-
 
 def read_wav(path: str | Path) -> Audio:
     path = Path(path)

@@ -29,14 +29,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
 
+import numpy as np
 from rapidfuzz.distance import Levenshtein
 
 from btuf import BTUFError
 
 from .audio import Audio
+from .cleaning import SpeechCleaner
 from .grammar import Grammar
 
-__all__ = ["Hypothesis", "Recognizer", "RecognitionError", "PocketSphinxRecognizer", "VoskRecognizer", "vosk_model_dir",
+__all__ = ["Hypothesis", "Stream", "Recognizer", "RecognitionError", "PocketSphinxRecognizer", "VoskRecognizer", "vosk_model_dir",
            "make_recognizer"]
 
 
@@ -54,9 +56,25 @@ class Hypothesis:
     fit: float | None = None
 
 
+class Stream(Protocol):
+    """One utterance, decoded as it is spoken."""
+
+    def feed(self, samples: np.ndarray) -> None: ...
+
+    def finish(self) -> Hypothesis: ...
+
+
 class Recognizer(Protocol):
+    def stream(self, on_partial=None) -> Stream: ...
+
     def recognise(self, audio: Audio) -> Hypothesis: ...
 
+
+# Where the cepstral mean starts. PocketSphinx's own start (40,3,-1,0,...) is far from speech at a
+# usual level (about -22 dBFS), so a new session's first commands were heard as nothing. This is the
+# mean it settled to after 31 commands by the tuning voices (tests/benchmarks/tune_speech_rejection.py
+# prints it), which the benchmark's voices do not include; it goes on following the speaker from here.
+CMN_START = "64.97,-6.59,-1.96,5.71,-7.32,-6.32,-3.03,-5.38,-5.15,-3.28,-2.06,-4.13,-0.68"
 
 # Politeness around commands is fine to type but makes the search space of speech much bigger:
 # leaving it out of the speech grammar made decoding ten times faster in a first measurement.
@@ -80,7 +98,7 @@ class PocketSphinxRecognizer:
         try:
             # No lattice best-path pass at the end of an utterance: it costs seconds on long commands
             # and the FSG search's own best path is what we use.
-            self.decoder = Decoder(jsgf=handle.name, loglevel="FATAL", bestpath=False)
+            self.decoder = Decoder(jsgf=handle.name, loglevel="FATAL", bestpath=False, cmninit=CMN_START)
             # The garbage path: the same audio decoded as free phones (PocketSphinx's phone bigram), to
             # see whether the grammar's words are what was said or only the nearest sentence to it.
             # The weights were chosen on voices and sentences the benchmark does not use.
@@ -93,34 +111,23 @@ class PocketSphinxRecognizer:
         finally:
             Path(handle.name).unlink(missing_ok=True)
 
-    CHUNK = 4000  # samples fed at a time (a quarter second), as a microphone would
     # How far the cepstral mean's energy term may move in one utterance before it is decoded again.
     # A new voice, microphone or room moves it by 3 to 10 at first (the first "run it" of a session
     # was heard as nothing), and by under 1 once it has settled.
     CMN_SETTLED = 1.5
     SURE_ENOUGH = 0.5  # a first pass heard at least this well is kept: a second costs latency
 
+    def stream(self, on_partial=None) -> "PocketSphinxStream":
+        """Start an utterance: feed it samples as they come, `finish()` when it has ended."""
+        return PocketSphinxStream(self, on_partial)
+
     def recognise(self, audio: Audio, on_partial=None) -> Hypothesis:
-        """Decode one utterance in microphone-sized chunks; `on_partial(text)` hears partial results.
+        """One whole utterance, decoded exactly as a stream of the same samples would be."""
+        stream = self.stream(on_partial)
+        stream.feed(audio.samples)
+        return stream.finish()
 
-        The utterance is cleaned first (spectral subtraction, and a noise
-        floor for digitally silent audio), and both look at all of it, so
-        everything here happens after the speech ended: all of it counts as
-        latency. (A cleaner that looks only backwards, so decoding could
-        run while the person speaks, cost 6 to 7 points of accuracy on
-        clean espeak-ng commands; it is not used.)
-
-        PocketSphinx follows the speaker's cepstral mean from utterance to
-        utterance. While it is still settling (a new voice or room), an
-        utterance heard badly is decoded a second time with the mean it
-        has just learned.
-        """
-        data = audio.denoised().with_noise_floor().to_bytes()
-        energy = self._mean_energy()
-        hyp = self._decode(data, on_partial)
-        unsure = hyp is None or not hyp.hypstr or hyp.best_score < self.SURE_ENOUGH
-        if unsure and abs(self._mean_energy() - energy) > self.CMN_SETTLED:
-            hyp = self._decode(data, None)
+    def _hypothesis(self, hyp) -> Hypothesis:
         if hyp is None or not hyp.hypstr:
             return Hypothesis("", 0.0)
         # The best path's score as a probability. It is not calibrated: it falls with length, so long
@@ -139,22 +146,72 @@ class PocketSphinxRecognizer:
     def _mean_energy(self) -> float:
         return float(self.decoder.get_cmn().split(",", 1)[0])
 
-    def _decode(self, data: bytes, on_partial):
-        """One pass of both decoders over the audio, a chunk at a time; the grammar's hypothesis."""
-        step = self.CHUNK * 2
+    def _start(self) -> None:
         self.phone_loop.set_cmn(self.decoder.get_cmn())  # the grammar decoder's mean is the one kept up to date
         for decoder in (self.decoder, self.phone_loop):
             decoder.start_utt()
-        last = max(0, (len(data) - 1) // step * step)
-        for start in range(0, last, step):
-            for decoder in (self.decoder, self.phone_loop):
-                decoder.process_raw(data[start:start + step], False, False)
-            if on_partial is not None and self.decoder.hyp() is not None:
-                on_partial(self.decoder.hyp().hypstr)
+
+    def _process(self, data: bytes) -> None:
         for decoder in (self.decoder, self.phone_loop):
-            decoder.process_raw(data[last:], False, False)
+            decoder.process_raw(data, False, False)
+
+    def _end(self):
+        for decoder in (self.decoder, self.phone_loop):
             decoder.end_utt()
         return self.decoder.hyp()
+
+
+class PocketSphinxStream:
+    """One utterance being decoded while it is spoken: cleaned, then fed to both decoders in blocks.
+
+    The cleaner (`dialogue.cleaning`) learns the room and the voice from the
+    first second and cleans the rest as it comes, so when the utterance ends
+    only its last block and the decoders' final step are left to do.
+
+    PocketSphinx follows the speaker's cepstral mean from utterance to
+    utterance. While it is still settling (a new voice or room), an
+    utterance heard badly is decoded a second time with the mean it has
+    just learned; that second pass does cost latency, but it is rare.
+    """
+
+    BLOCK = 1600  # cleaned samples fed to the decoders at a time (100 ms), whatever size the audio came in
+
+    def __init__(self, recognizer: PocketSphinxRecognizer, on_partial=None) -> None:
+        self.recognizer = recognizer
+        self.on_partial = on_partial
+        self.cleaner = SpeechCleaner()
+        self.energy = recognizer._mean_energy()
+        self._pending = b""
+        self._cleaned: list[bytes] = []  # kept for a second pass
+        recognizer._start()
+
+    def feed(self, samples: np.ndarray) -> None:
+        self._decode(self.cleaner.feed(samples).astype("<i2").tobytes())
+
+    def _decode(self, data: bytes) -> None:
+        self._cleaned.append(data)
+        self._pending += data
+        step = self.BLOCK * 2
+        while len(self._pending) >= step:
+            block, self._pending = self._pending[:step], self._pending[step:]
+            self.recognizer._process(block)
+            if self.on_partial is not None and self.recognizer.decoder.hyp() is not None:
+                self.on_partial(self.recognizer.decoder.hyp().hypstr)
+
+    def finish(self) -> Hypothesis:
+        recognizer = self.recognizer
+        self._decode(self.cleaner.finish().astype("<i2").tobytes())
+        if self._pending:
+            recognizer._process(self._pending)
+        hyp = recognizer._end()
+        unsure = hyp is None or not hyp.hypstr or hyp.best_score < recognizer.SURE_ENOUGH
+        if unsure and abs(recognizer._mean_energy() - self.energy) > recognizer.CMN_SETTLED:
+            data = b"".join(self._cleaned)
+            recognizer._start()
+            for start in range(0, len(data), self.BLOCK * 2):
+                recognizer._process(data[start:start + self.BLOCK * 2])
+            hyp = recognizer._end()
+        return recognizer._hypothesis(hyp)
 
 
 def vosk_model_dir(given: str | os.PathLike[str] | None = None) -> Path:
@@ -170,8 +227,6 @@ def vosk_model_dir(given: str | os.PathLike[str] | None = None) -> Path:
 
 class VoskRecognizer:
     """Vosk (Kaldi) with a runtime phrase list. `phrases` are the sentences it should expect."""
-
-    CHUNK = 4000  # samples fed at a time (a quarter second), as a microphone would
 
     def __init__(self, model_dir: str | os.PathLike[str], phrases: list[str]) -> None:
         model_dir = Path(model_dir)
@@ -200,37 +255,53 @@ class VoskRecognizer:
         self.has_unk = self.model.vosk_model_find_word("[unk]") >= 0
         self.grammar = json.dumps(self.phrases + (["[unk]"] if self.has_unk else []), ensure_ascii=False)
 
-    def stream(self):
-        recognizer = self._vosk.KaldiRecognizer(self.model, 16000, self.grammar)
-        recognizer.SetWords(True)
-        return recognizer
+    def stream(self, on_partial=None) -> "VoskStream":
+        """Start an utterance: feed it samples as they come, `finish()` when it has ended."""
+        return VoskStream(self, on_partial)
 
     def recognise(self, audio: Audio, on_partial=None) -> Hypothesis:
-        """Decode one utterance in microphone-sized chunks; `on_partial(text)` hears the partial results.
+        """One whole utterance, decoded exactly as a stream of the same samples would be."""
+        stream = self.stream(on_partial)
+        stream.feed(audio.samples)
+        return stream.finish()
 
-        It is given the utterance once it has ended, so all of the decoding counts as latency.
-        """
-        recognizer = self.stream()
-        data = audio.to_bytes()
-        pieces: list[dict] = []
-        step = self.CHUNK * 2
-        last = max(0, (len(data) - 1) // step * step)
-        for start in range(0, last, step):
-            if recognizer.AcceptWaveform(data[start:start + step]):
-                pieces.append(json.loads(recognizer.Result()))
-            elif on_partial is not None:
-                on_partial(json.loads(recognizer.PartialResult()).get("partial", ""))
-        if recognizer.AcceptWaveform(data[last:]):
-            pieces.append(json.loads(recognizer.Result()))
-        pieces.append(json.loads(recognizer.FinalResult()))
-        words = [w for piece in pieces for w in piece.get("result", [])]
-        text = " ".join(w["word"] for w in words)
+
+class VoskStream:
+    """One utterance being decoded by Vosk while it is spoken, in blocks of 100 ms."""
+
+    BLOCK = 1600
+
+    def __init__(self, recognizer: VoskRecognizer, on_partial=None) -> None:
+        self.kaldi = recognizer._vosk.KaldiRecognizer(recognizer.model, 16000, recognizer.grammar)
+        self.kaldi.SetWords(True)
+        self.on_partial = on_partial
+        self._pending = b""
+        self._pieces: list[dict] = []
+
+    def feed(self, samples: np.ndarray) -> None:
+        self._pending += samples.astype("<i2").tobytes()
+        step = self.BLOCK * 2
+        while len(self._pending) >= step:
+            block, self._pending = self._pending[:step], self._pending[step:]
+            self._accept(block)
+
+    def _accept(self, block: bytes) -> None:
+        if self.kaldi.AcceptWaveform(block):
+            self._pieces.append(json.loads(self.kaldi.Result()))
+        elif self.on_partial is not None:
+            self.on_partial(json.loads(self.kaldi.PartialResult()).get("partial", ""))
+
+    def finish(self) -> Hypothesis:
+        if self._pending:
+            self._accept(self._pending)
+        self._pieces.append(json.loads(self.kaldi.FinalResult()))
+        words = [w for piece in self._pieces for w in piece.get("result", [])]
         if not words:
             return Hypothesis("", 0.0)
         confidence = min(float(w.get("conf", 0.0)) for w in words)
         if any(w["word"] == "[unk]" for w in words):
             confidence = 0.0  # out-of-grammar speech
-        return Hypothesis(text, confidence)
+        return Hypothesis(" ".join(w["word"] for w in words), confidence)
 
 
 NOT_PHONES = {"SIL", "+NSN+", "+SPN+", "(NULL)"}  # silence and noise in the phone loop's output

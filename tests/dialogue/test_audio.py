@@ -61,32 +61,3 @@ def test_bad_files_are_messages(tmp_path, content, message):
 def test_missing_file(tmp_path):
     with pytest.raises(AudioError, match="There is no audio file"):
         read_wav(tmp_path / "nothing.wav")
-
-
-def test_denoising_takes_steady_noise_out_of_the_pauses_and_leaves_clean_audio_alone():
-    from dialogue.audio import Audio
-
-    rng = np.random.default_rng(0)
-    speech = np.zeros(RATE * 2)
-    speech[RATE // 2:RATE] = tone(RATE, 0.5)  # a "word" with pauses around it
-    noisy = Audio((speech + rng.normal(0, 500, len(speech))).astype(np.int16), RATE, 1)
-    cleaned = noisy.denoised()
-    pause = slice(RATE + RATE // 4, 2 * RATE - RATE // 4)
-    assert np.std(cleaned.samples[pause].astype(float)) < 0.5 * np.std(noisy.samples[pause].astype(float))
-    word = slice(RATE // 2 + 1000, RATE - 1000)
-    assert np.corrcoef(cleaned.samples[word], speech[word])[0, 1] > 0.95  # the word survives
-    silent = Audio(speech.astype(np.int16), RATE, 1)
-    assert silent.denoised() is silent
-
-
-def test_a_noise_floor_goes_only_where_there_is_digital_silence():
-    from dialogue.audio import Audio
-
-    speech = np.zeros(RATE)
-    speech[RATE // 4:RATE // 2] = tone(RATE, 0.25)
-    quiet = Audio(speech.astype(np.int16), RATE, 1)
-    floored = quiet.with_noise_floor()
-    assert floored is not quiet and floored.samples[:1000].std() > 10
-    rng = np.random.default_rng(1)
-    room = Audio((speech + rng.normal(0, 2000, len(speech))).astype(np.int16), RATE, 1)  # a real room's noise
-    assert room.with_noise_floor() is room

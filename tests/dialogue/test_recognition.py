@@ -10,6 +10,7 @@ from __future__ import annotations
 import shutil
 import subprocess
 
+import numpy as np
 import pytest
 
 from dialogue.audio import read_wav
@@ -76,18 +77,52 @@ def test_words_the_dictionary_lacks_are_reported_and_left_out():
     assert recognizer.unknown_words == ["zorblax"]  # named, not silently dropped; "spin the cube" stays speakable
 
 
-def test_a_fresh_recogniser_hears_its_first_command(understanding):
-    """The first utterance meets a cepstral mean made for another voice; it is decoded again once the mean has moved."""
+def test_a_fresh_recogniser_hears_its_first_commands(understanding):
+    """The cepstral mean starts where speech at a usual level puts it, not at PocketSphinx's own start."""
     from pathlib import Path
 
     from dialogue.endpoint import trim_to_speech
 
-    audio = trim_to_speech(read_wav(Path(__file__).parent / "audio" / "run_it.wav"))
-    fresh = PocketSphinxRecognizer(understanding.grammar)
-    assert fresh.recognise(audio).text == "run it"
-    stale = PocketSphinxRecognizer(understanding.grammar)
-    stale.CMN_SETTLED = float("inf")  # one pass only, as PocketSphinx alone does
-    assert stale.recognise(audio).text != "run it"
+    for name, words in (("run_it", "run it"), ("remove_step_three", "remove step three")):
+        audio = trim_to_speech(read_wav(Path(__file__).parent / "audio" / f"{name}.wav"))
+        assert PocketSphinxRecognizer(understanding.grammar).recognise(audio).text == words
+
+
+def test_an_utterance_heard_badly_while_the_mean_moves_is_decoded_again(understanding):
+    """From PocketSphinx's own start for the mean: the first pass hears nothing, the second, with the mean it learned, does."""
+    from pathlib import Path
+
+    from dialogue.endpoint import trim_to_speech
+
+    for name, words in (("run_it", "run it"), ("remove_step_three", "remove step three")):
+        audio = trim_to_speech(read_wav(Path(__file__).parent / "audio" / f"{name}.wav"))
+        elsewhere = PocketSphinxRecognizer(understanding.grammar)
+        elsewhere.decoder.set_cmn("40,3,-1")
+        assert elsewhere.recognise(audio).text == words
+        one_pass = PocketSphinxRecognizer(understanding.grammar)
+        one_pass.decoder.set_cmn("40,3,-1")
+        one_pass.CMN_SETTLED = float("inf")  # one pass only, as PocketSphinx alone does
+        assert one_pass.recognise(audio).text == ""
+
+
+def test_a_stream_hears_what_the_whole_recording_gives_however_it_is_cut(understanding):
+    """Decoding while the person speaks: the same samples in 30 ms frames or odd pieces give the same hypothesis."""
+    from pathlib import Path
+
+    from dialogue.endpoint import trim_to_speech
+
+    audio = trim_to_speech(read_wav(Path(__file__).parent / "audio" / "remove_step_three.wav"))
+    heard = []
+    for pieces in ([audio.samples], np.array_split(audio.samples, len(audio.samples) // 480), np.array_split(audio.samples, 7)):
+        recognizer = PocketSphinxRecognizer(understanding.grammar)  # each from the same cepstral mean
+        partials: list[str] = []
+        stream = recognizer.stream(on_partial=partials.append)
+        for piece in pieces:
+            stream.feed(piece)
+        heard.append(stream.finish())
+        assert partials and partials[-1]  # words were heard before the utterance ended
+    assert heard[0].text == "remove step three"
+    assert heard[1] == heard[0] and heard[2] == heard[0]
 
 
 @needs_espeak

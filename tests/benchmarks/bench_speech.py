@@ -11,9 +11,13 @@ The corpus is made here, in a temporary folder, not committed:
 Per condition it reports command accuracy (intents and every slot exact), how
 often the decision was to apply, confirm or ask again, the real-time factor of
 decoding, and the latency from the end of the utterance to the decision (p50,
-p95): the recogniser is given each utterance once it has ended, as `btuf voice`
-does, and cleans and decodes all of it then. (The endpointer's 600 ms of
-silence that tells an utterance has ended come before that.) For
+p95): each utterance is fed to the recogniser 30 ms at a time on a clock that
+runs as the speech does, as `btuf voice` feeds it from the microphone, so the
+latency is the work left when the utterance has ended (see `as_spoken`). The
+utterance ends 240 ms after the speech, where trimming puts it; the endpointer
+waits 360 ms more before it is sure, which is not counted here. A command is
+right when its intents and every slot are exact and it is applied or asked
+about (not asked again). For
 out-of-grammar speech: how often it would have become an edit (applied, or
 asked about) and how often it was applied without asking. Asserts nothing.
 
@@ -39,7 +43,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from dialogue.audio import RATE, Audio, read_wav  # noqa: E402
-from dialogue.endpoint import trim_to_speech  # noqa: E402
+from dialogue.endpoint import FRAME, trim_to_speech  # noqa: E402
 from dialogue.listening import EDIT_KINDS, decide  # noqa: E402
 from dialogue.recognition import make_recognizer  # noqa: E402
 from dialogue.understanding import Understanding  # noqa: E402
@@ -100,6 +104,30 @@ def babble_track(folder: Path) -> np.ndarray:
     return out
 
 
+def as_spoken(recognizer, understanding, audio: Audio):
+    """Decode `audio` as a microphone delivers it, 30 ms at a time, on a clock that runs as the speech does.
+
+    Frame k arrives when the speaker has said it; its work starts then or when the work before it
+    is done, whichever is later (so a recogniser that falls behind shows it). The latency is from
+    the last sample's arrival to the decision: the last frames, the decoders' final step, a second
+    pass when there is one, and deciding. Returns the hypothesis, the decision, the latency and
+    the seconds of work in all.
+    """
+    stream, clock, busy = recognizer.stream(), 0.0, 0.0
+    for start in range(0, len(audio.samples), FRAME):
+        frame = audio.samples[start:start + FRAME]
+        began = time.perf_counter()
+        stream.feed(frame)
+        took = time.perf_counter() - began
+        clock, busy = max(clock, (start + len(frame)) / RATE) + took, busy + took
+    began = time.perf_counter()
+    hypothesis = stream.finish()
+    heard = decide(hypothesis, understanding)
+    took = time.perf_counter() - began
+    end = len(audio.samples) / RATE
+    return hypothesis, heard, max(clock, end) + took - end, busy + took
+
+
 def percentile(values: list[float], p: float) -> float:
     ordered = sorted(values)
     return ordered[min(len(ordered) - 1, round(p / 100 * (len(ordered) - 1)))] if ordered else float("nan")
@@ -133,16 +161,12 @@ def main() -> None:
                         clean = speak(command, voice, rate, folder / f"{voice}-{rate}-{i}.wav")
                         samples = clean.samples if noise is None else mix(clean.samples, noise, snr, rng)
                         audio = trim_to_speech(Audio(samples, RATE, 1)) if ENDPOINT else Audio(samples, RATE, 1)
-                        started = time.perf_counter()
-                        hypothesis = recognizer.recognise(audio)
-                        decoded = time.perf_counter()
-                        heard = decide(hypothesis, understanding)
-                        done = time.perf_counter()
-                        latency = done - started  # the utterance has ended: cleaning, decoding, deciding
+                        hypothesis, heard, latency, busy = as_spoken(recognizer, understanding, audio)
                         want = understanding.parse(command).intents
+                        # Right: taken as the command that was said, applied or asked about; asked again is not right.
                         rows.append({"voice": voice, "rate": rate, "command": command, "heard": hypothesis.text,
-                                     "exact": heard.intents == want, "decision": heard.decision,
-                                     "rtf": (decoded - started) / audio.seconds, "latency": latency})
+                                     "exact": heard.decision != "repeat" and heard.intents == want,
+                                     "decision": heard.decision, "rtf": busy / audio.seconds, "latency": latency})
             results[name] = summarise(rows)
             results[name]["by_voice"] = {v: round(100 * statistics.mean(r["exact"] for r in rows if r["voice"] == v), 1)
                                          for v in voices}
@@ -153,7 +177,7 @@ def main() -> None:
         for voice in voices:
             for i, sentence in enumerate(OUT_OF_GRAMMAR):
                 audio = speak(sentence, voice, rates[0], folder / f"oog-{voice}-{i}.wav")
-                heard = decide(recognizer.recognise(audio), understanding)
+                heard = decide(recognizer.recognise(trim_to_speech(audio) if ENDPOINT else audio), understanding)
                 is_edit = bool({intent["intent"] for intent in heard.intents} & EDIT_KINDS)
                 oog.append({"heard": heard.heard, "decision": heard.decision, "edit": is_edit})
         results["out of grammar"] = {

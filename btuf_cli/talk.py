@@ -190,7 +190,7 @@ def cmd_voice(args: argparse.Namespace) -> int:
 
 def _start_listening(args, manager, feed, say):
     """A thread that turns what the microphone hears into inputs for the dialogue; gives its push-to-talk key."""
-    from dialogue.listening import listen
+    from dialogue.listening import Listener
     from dialogue.microphone import Endpointer, Microphone, PushToTalk
     from dialogue.recognition import make_recognizer
 
@@ -201,11 +201,14 @@ def _start_listening(args, manager, feed, say):
         say(f"The recogniser does not know these words, so phrases with them cannot be said: {', '.join(unknown)}.")
     endpointer = None if args.push_to_talk else Endpointer()
     key = PushToTalk(endpointer)
+    listener = Listener(key, recognizer, manager.understanding)  # decodes while the person speaks
 
     def hear() -> None:
         warned = False
-        for audio in microphone.utterances(key):
-            heard = listen(recognizer, manager.understanding, audio, manager.tree)
+        for frame in microphone.frames():
+            heard = listener.feed(frame, manager.tree)
+            if heard is None:
+                continue
             print(f"  (heard: '{heard.heard}')" if heard.heard else "  (heard nothing I know)", flush=True)
             feed.put(heard)
             if endpointer is not None and endpointer.too_noisy and not warned:

@@ -23,15 +23,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 from rapidfuzz import fuzz, process
 
 from btuf.model import Tree
 
-from .audio import Audio
-from .recognition import Hypothesis, Recognizer
+from .audio import RATE, Audio
+from .endpoint import speech_region, trim_to_speech
+from .microphone import Cutter
+from .recognition import Hypothesis, Recognizer, Stream
 from .understanding import Understanding, Understood
 
-__all__ = ["Heard", "listen", "decide", "APPLY", "HIGH", "CONFIRM", "DESTRUCTIVE", "EDIT_KINDS"]
+__all__ = ["Heard", "Listener", "listen", "decide", "APPLY", "HIGH", "CONFIRM", "DESTRUCTIVE", "EDIT_KINDS"]
 
 HIGH = 0.85  # destructive commands are applied without asking only above this
 APPLY = 0.55  # other commands
@@ -95,6 +98,60 @@ def decide(hypothesis: Hypothesis, understanding: Understanding, tree: Tree | No
 
 def listen(recognizer: Recognizer, understanding: Understanding, audio: Audio, tree: Tree | None = None) -> Heard:
     """Recognise one utterance (trimmed to its speech) and decide what to do with it."""
-    from .endpoint import trim_to_speech
-
     return decide(recognizer.recognise(trim_to_speech(audio)), understanding, tree)
+
+
+class Listener:
+    """Frames from a microphone in, a `Heard` out when an utterance has ended, decoded while it was spoken.
+
+    `cutter` (an endpointer or push-to-talk) says which frames are surely
+    part of the utterance going on; they go to the recogniser's stream at
+    once, so when the utterance ends little is left to decode. What is
+    decoded is always what `listen` would decode from the whole utterance:
+    when trimming it to its speech cuts something the stream already had,
+    or the cutter started over, it is decoded again from the start.
+    """
+
+    def __init__(self, cutter: Cutter, recognizer: Recognizer, understanding: Understanding) -> None:
+        self.cutter = cutter
+        self.recognizer = recognizer
+        self.understanding = understanding
+        self._stream: Stream | None = None
+        self._fed: list[np.ndarray] = []  # the frames the stream has, oldest first
+        self.redecoded = 0  # utterances that had to be decoded again from the start
+
+    def feed(self, frame: np.ndarray, tree: Tree | None = None) -> Heard | None:
+        utterance = self.cutter.feed(frame)
+        if utterance is None:
+            self._follow(self.cutter.certain)
+            return None
+        return decide(self._finish(utterance.samples), self.understanding, tree)
+
+    def _follow(self, certain: list[np.ndarray]) -> None:
+        if self._fed and not (certain and certain[0] is self._fed[0]):
+            self._drop()  # the utterance was given up, or a key press started another
+        if not certain:
+            return
+        if self._stream is None:
+            self._stream = self.recognizer.stream()
+        for frame in certain[len(self._fed):]:
+            self._stream.feed(frame)
+            self._fed.append(frame)
+
+    def _finish(self, samples: np.ndarray) -> Hypothesis:
+        region = speech_region(samples) or (0, len(samples))
+        fed = np.concatenate(self._fed) if self._fed else samples[:0]
+        start, end = region
+        if self._stream is not None and start == 0 and end == len(samples) and np.array_equal(samples[:len(fed)], fed):
+            stream, self._stream, self._fed = self._stream, None, []
+            stream.feed(samples[len(fed):])
+            return stream.finish()
+        if self._fed:
+            self.redecoded += 1
+        self._drop()
+        return self.recognizer.recognise(Audio(samples[start:end], RATE, 1))
+
+    def _drop(self) -> None:
+        if self._stream is not None:
+            self._stream.finish()  # ends the decoders' utterance; what it heard is not wanted
+        self._stream, self._fed = None, []

@@ -1,7 +1,9 @@
 """Utterances from a microphone, cut out by voice-activity endpointing or push-to-talk.
 
 `Endpointer` and `PushToTalk` are the logic alone — frames in, finished
-utterances out — so they are tested with synthesised audio and no device.
+utterances out, and the part of an unfinished one that is sure to stay, so
+it can be decoded while it is spoken (`dialogue.listening.Listener`) — so
+they are tested with synthesised audio and no device.
 `Endpointer` finds speech by itself; `PushToTalk` is the fallback for rooms
 too noisy for that: a key starts and ends each utterance. `Microphone`
 feeds either from `sounddevice` at 16 kHz mono (recording at the device's
@@ -30,9 +32,16 @@ class MicrophoneError(BTUFError):
 
 
 class Cutter(Protocol):
-    """Something that cuts utterances out of a stream of 30 ms frames."""
+    """Something that cuts utterances out of a stream of 30 ms frames.
+
+    `certain` is the start of the utterance being cut, as far as it is sure
+    to be part of it when it ends, so it can be decoded while it goes on.
+    """
 
     def feed(self, frame: np.ndarray) -> Audio | None: ...
+
+    @property
+    def certain(self) -> list[np.ndarray]: ...
 
 
 class Endpointer:
@@ -41,12 +50,14 @@ class Endpointer:
     TOO_NOISY_AFTER = 2  # utterances in a row that only the length limit ended
 
     def __init__(self, aggressiveness: int = 2, start_frames: int = 3, end_silence_frames: int = 20,
-                 lead_frames: int = 8, longest_seconds: float = 12.0) -> None:
+                 lead_frames: int = 8, kept_silence_frames: int = 8, longest_seconds: float = 12.0) -> None:
         import webrtcvad
 
         self.vad = webrtcvad.Vad(aggressiveness)
         self.start_frames = start_frames  # voiced frames in a row that start an utterance
         self.end_silence_frames = end_silence_frames  # 600 ms of silence ends it
+        # Of that silence, 240 ms stay with the utterance, as trimming a recording keeps them.
+        self.dropped_frames = max(0, end_silence_frames - kept_silence_frames)
         self.longest = int(longest_seconds * RATE / FRAME)
         self._lead: deque[np.ndarray] = deque(maxlen=lead_frames)  # audio just before the speech started
         self._frames: list[np.ndarray] = []
@@ -64,6 +75,10 @@ class Endpointer:
     def in_speech(self) -> bool:
         return bool(self._frames)
 
+    @property
+    def certain(self) -> list[np.ndarray]:
+        return self._frames[: max(0, len(self._frames) - self.dropped_frames)]
+
     def feed(self, frame: np.ndarray) -> Audio | None:
         """One frame of FRAME samples; returns an utterance when one has just ended."""
         voiced = self._voiced(frame)
@@ -79,6 +94,8 @@ class Endpointer:
         self._silent_run = 0 if voiced else self._silent_run + 1
         if self._silent_run >= self.end_silence_frames:
             self._cut_short = 0
+            if self.dropped_frames:
+                del self._frames[-self.dropped_frames:]
             return self._finish()
         if len(self._frames) >= self.longest:
             self._cut_short += 1
@@ -126,6 +143,13 @@ class PushToTalk:
     @property
     def talking(self) -> bool:
         return self._talking
+
+    @property
+    def certain(self) -> list[np.ndarray]:
+        with self._lock:
+            if self._talking or self._ended:
+                return list(self._frames)
+        return self.endpointer.certain if self.endpointer is not None else []
 
     def toggle(self) -> bool:
         """Start or end an utterance; True when one has just started."""
@@ -192,11 +216,3 @@ class Microphone:
                         pending = pending[FRAME:]
         except self.sd.PortAudioError as exc:
             raise MicrophoneError(f"The microphone '{self.name}' stopped working: {exc}") from None
-
-    def utterances(self, cutter: Cutter | None = None) -> Iterator[Audio]:
-        """Utterances as `cutter` (an `Endpointer` unless given) finds them."""
-        cutter = cutter or Endpointer()
-        for frame in self.frames():
-            utterance = cutter.feed(frame)
-            if utterance is not None:
-                yield utterance

@@ -5,15 +5,22 @@ from __future__ import annotations
 import shutil
 import subprocess
 
+import numpy as np
 import pytest
 
 from btuf import NullWorld, TreeStore
-from dialogue.listening import APPLY, FIT_FLOOR, HIGH, SURE, decide
+from dialogue.audio import RATE, read_wav
+from dialogue.endpoint import FRAME, trim_to_speech
+from dialogue.listening import APPLY, FIT_FLOOR, HIGH, SURE, Listener, decide, listen
+from dialogue.microphone import Endpointer, PushToTalk
 from dialogue.manager import DialogueManager
 from dialogue.recognition import Hypothesis
 from dialogue.understanding import Understanding
 
 from ..btuf.scripted import ScriptedSkills
+
+
+needs_espeak = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng makes the test audio")
 
 
 @pytest.fixture(scope="module")
@@ -80,7 +87,7 @@ def test_repeat_changes_nothing_and_cancels_a_question(tmp_path, understanding):
     assert session.handle_heard(decide(Hypothesis("yes", 0.9), understanding)).reply == "There is nothing to confirm."
 
 
-@pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng makes the test audio")
+@needs_espeak
 def test_a_voice_session_replays_from_wav_files(tmp_path, registry):
     from btuf_cli.talk import run_transcript
 
@@ -99,3 +106,99 @@ def test_a_voice_session_replays_from_wav_files(tmp_path, registry):
     assert steps in (["FreeArmFromUnderneathTable", "ReachObjectWithArm", "GraspObjectWithGripper", "LiftObjectFromTableWithArm"],
                      ["FreeArmFromUnderneathTable", "ReachObjectWithArm", "GraspObjectWithGripper"],
                      ["LiftObjectFromTableWithArm"], [])
+
+
+class RecordingRecognizer:
+    """A recogniser that hears nothing but keeps what each stream was given, and when."""
+
+    def __init__(self) -> None:
+        self.streams: list[dict] = []
+        self.open = 0
+
+    def stream(self, on_partial=None):
+        assert self.open == 0, "a new utterance was started before the last one ended"
+        self.open += 1
+        record = {"pieces": [], "finished": False}
+        self.streams.append(record)
+        recognizer = self
+
+        class Stream:
+            def feed(self, samples):
+                assert not record["finished"]
+                record["pieces"].append(np.array(samples))
+
+            def finish(self):
+                record["finished"] = True
+                recognizer.open -= 1
+                return Hypothesis("", 0.0)
+
+        return Stream()
+
+    def recognise(self, audio):
+        stream = self.stream()
+        stream.feed(audio.samples)
+        return stream.finish()
+
+
+def quiet(seconds: float, rng=np.random.default_rng(5)) -> np.ndarray:
+    return rng.normal(0, 30, int(RATE * seconds)).astype(np.int16)
+
+
+def frames_of(samples: np.ndarray):
+    return [samples[i * FRAME:(i + 1) * FRAME] for i in range(len(samples) // FRAME)]
+
+
+@needs_espeak
+def test_the_listener_decodes_while_the_person_speaks_and_hears_what_listen_would(tmp_path, understanding):
+    from dialogue.recognition import PocketSphinxRecognizer
+
+    said = []
+    for text in ("add reach object", "run it"):
+        wav = tmp_path / f"{len(said)}.wav"
+        subprocess.run(["espeak-ng", "-v", "en-us", "-w", str(wav), text], check=True)
+        said.append(trim_to_speech(read_wav(wav)).samples)
+    frames = frames_of(np.concatenate([quiet(0.5), said[0], quiet(1.0), said[1], quiet(1.0)]))
+
+    recognizer = PocketSphinxRecognizer(understanding.grammar)
+    streamed_at_end = []
+    real_stream = recognizer.stream
+
+    def watched_stream(on_partial=None):
+        stream = real_stream(on_partial)
+        feed, finish = stream.feed, stream.finish
+        log = []
+        stream.feed = lambda samples: (log.append(len(samples)), feed(samples))[1]
+        stream.finish = lambda: (streamed_at_end.append((sum(log[:-1]), log[-1])), finish())[1]
+        return stream
+
+    recognizer.stream = watched_stream
+    listener = Listener(Endpointer(), recognizer, understanding)
+    heard = [h for h in (listener.feed(f) for f in frames) if h is not None]
+
+    cutter, batch = Endpointer(), PocketSphinxRecognizer(understanding.grammar)
+    utterances = [u for u in (cutter.feed(f) for f in frames) if u is not None]
+    assert [h.heard for h in heard] == [listen(batch, understanding, u).heard for u in utterances]
+    assert [h.heard for h in heard] == ["add reach object", "run it"]
+    assert listener.redecoded == 0
+    for before, last in streamed_at_end:  # when the utterance ended, the stream had nearly all of it already
+        assert before > 10 * last
+
+
+def test_a_key_press_in_the_middle_of_speech_starts_the_utterance_again(understanding):
+    t = np.arange(int(RATE * 1.0)) / RATE
+    voice = (8000 * np.sin(2 * np.pi * 220 * t) * (1 + 0.5 * np.sin(2 * np.pi * 3 * t))).astype(np.int16)
+    recognizer = RecordingRecognizer()
+    key = PushToTalk(Endpointer())
+    listener = Listener(key, recognizer, understanding)
+    for frame in frames_of(np.concatenate([quiet(0.5), voice[: RATE // 2]])):
+        assert listener.feed(frame) is None
+    assert recognizer.open == 1  # the endpointer heard speech start, and it is being decoded
+    key.toggle()
+    pressed = frames_of(voice)
+    assert all(listener.feed(f) is None for f in pressed)
+    key.toggle()
+    heard = listener.feed(np.zeros(FRAME, dtype=np.int16))
+    assert heard is not None and heard.decision == "repeat" and recognizer.open == 0
+    first, last = recognizer.streams[0], recognizer.streams[-1]
+    assert first["finished"]  # the half-heard utterance was ended, not left open
+    assert np.array_equal(np.concatenate(last["pieces"]), np.concatenate(pressed)[: sum(len(p) for p in last["pieces"])])

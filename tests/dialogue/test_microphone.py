@@ -123,3 +123,25 @@ def test_a_room_that_never_falls_quiet_asks_for_push_to_talk(monkeypatch):
     room["talking"] = False
     ended = [u for u in (endpointer.feed(f) for f in frames[:30]) if u is not None]
     assert ended and not endpointer.too_noisy  # an utterance that ended by itself: the room is fine again
+
+
+@pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng makes the test audio")
+def test_what_is_certain_grows_with_the_utterance_and_is_where_it_starts(tmp_path):
+    """The endpointer keeps 240 ms of the silence that ended an utterance; what it was sure of is its start."""
+    wav = tmp_path / "command.wav"
+    subprocess.run(["espeak-ng", "-v", "en-us", "-w", str(wav), "add reach object"], check=True)
+    speech = trim_to_speech(read_wav(wav)).samples
+    rng = np.random.default_rng(2)
+    quiet = lambda seconds: rng.normal(0, 30, int(RATE * seconds)).astype(np.int16)  # noqa: E731
+    endpointer = Endpointer()
+    certain_lengths, utterance = [], None
+    for frame in frames_of(np.concatenate([quiet(0.5), speech, quiet(1.0)])):
+        utterance = endpointer.feed(frame) or utterance
+        if utterance is None:
+            certain_lengths.append(len(endpointer.certain))
+            if endpointer.certain:
+                last_certain = np.concatenate(endpointer.certain)
+    assert utterance is not None and certain_lengths == sorted(certain_lengths) and max(certain_lengths) > 20
+    assert np.array_equal(utterance.samples[:len(last_certain)], last_certain)
+    assert len(speech) / RATE - 0.3 < utterance.seconds < len(speech) / RATE + 0.5  # not the 600 ms of silence
+    assert endpointer.certain == []

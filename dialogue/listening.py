@@ -42,9 +42,10 @@ CONFIRM = 0.05  # below this, ask to repeat
 SNAP = 75  # how close (rapidfuzz ratio) misheard words must be to a grammar sentence
 # Below this fit, and below SURE confidence, the words are taken for talk that is not a command.
 # Chosen with tests/benchmarks/tune_speech_rejection.py, on voices and room talk the benchmark does
-# not use: it turned away 27 of the 37 (of 60) such sentences that were otherwise asked about, and
-# 1% of the commands heard right in quiet, 4% in white noise and 22% in babble at 10 dB.
-FIT_FLOOR = 0.18
+# not use: of its 60 room sentences, 30 were otherwise asked about and 3 still are; of the commands
+# heard right, it turns away 1% in quiet, 10% in white noise and 35% in babble at 10 dB (0.18 let
+# 6 room sentences through, for 1%, 7% and 30%).
+FIT_FLOOR = 0.20
 SURE = 0.5
 DESTRUCTIVE = {"remove", "move", "load", "new"}
 EDIT_KINDS = {"add_action", "add_condition", "add_chain", "remove", "move", "add_alternative", "undo", "redo", "new", "load"}

@@ -71,10 +71,11 @@ class Recognizer(Protocol):
 
 
 # Where the cepstral mean starts. PocketSphinx's own start (40,3,-1,0,...) is far from speech at a
-# usual level (about -22 dBFS), so a new session's first commands were heard as nothing. This is the
-# mean it settled to after 31 commands by the tuning voices (tests/benchmarks/tune_speech_rejection.py
-# prints it), which the benchmark's voices do not include; it goes on following the speaker from here.
-CMN_START = "64.97,-6.59,-1.96,5.71,-7.32,-6.32,-3.03,-5.38,-5.15,-3.28,-2.06,-4.13,-0.68"
+# usual level (about -22 dBFS), so a new session's first commands were heard as nothing. This is
+# where the mean settled after the tuning voices' commands and room talk, clean and in noise
+# (tests/benchmarks/tune_speech_rejection.py prints it); the benchmark's voices are not among them.
+# It goes on following the speaker from here.
+CMN_START = "64.36,-5.78,-4.85,7.34,-3.98,-1.82,3.67,-9.07,-7.36,-4.61,-1.96,-0.03,-9.81"
 
 # Politeness around commands is fine to type but makes the search space of speech much bigger:
 # leaving it out of the speech grammar made decoding ten times faster in a first measurement.

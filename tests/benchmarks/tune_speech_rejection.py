@@ -5,7 +5,9 @@ commands with *other* espeak-ng voices and rate than `bench_speech.py` uses, cle
 plus room talk the benchmark does not contain, and prints, for a grid of `FIT_FLOOR` and `SURE`
 (dialogue/listening.py), how much room talk would still be asked about as a command and how many
 commands heard right would be asked again. The values in listening.py were chosen from this,
-so the benchmark stays a held-out measurement. Asserts nothing.
+so the benchmark stays a held-out measurement; so were the cepstral mean a recogniser starts
+from (it prints where the mean settled) and the noise floor's bounds in dialogue/cleaning.py.
+Asserts nothing.
 """
 
 from __future__ import annotations
@@ -57,6 +59,7 @@ def main() -> None:
             for i, sentence in enumerate(ROOM_TALK):
                 audio = bench.speak(sentence, voice, RATE_WPM, folder / f"talk-{voice}-{i}.wav")
                 rows.append(measure(recognizer, understanding, audio, "talk", None))
+    print(f"the cepstral mean after these commands (CMN_START in dialogue/recognition.py): {recognizer.decoder.get_cmn()}")
     talk = [r for r in rows if r["condition"] == "talk" and r["decision"] != "repeat"]
     print(f"room talk asked about or applied with no garbage path: {len(talk)} of {len(ROOM_TALK) * len(VOICES)}")
     for floor in np.arange(0.10, 0.32, 0.02):
@@ -71,7 +74,7 @@ def main() -> None:
 def measure(recognizer, understanding, audio, condition, command) -> dict:
     hypothesis = recognizer.recognise(trim_to_speech(audio))
     heard = decide(dataclasses.replace(hypothesis, fit=None), understanding)  # the decision without the garbage path
-    exact = command is not None and heard.intents == understanding.parse(command).intents
+    exact = command is not None and heard.decision != "repeat" and heard.intents == understanding.parse(command).intents
     return {"condition": condition, "exact": exact, "decision": heard.decision, "confidence": hypothesis.confidence,
             "fit": hypothesis.fit}
 

@@ -28,6 +28,8 @@ import zlib
 
 import numpy as np
 
+from .audio import RATE
+
 __all__ = ["SpeechCleaner", "clean"]
 
 SIZE, HOP = 512, 128  # 32 ms frames, 8 ms apart
@@ -41,7 +43,6 @@ KEEP = 0.05  # never below this share of a frame's magnitude
 FLOOR_LEAST = 1 / 27
 FLOOR_MOST = 1 / 9
 LEARN_SECONDS = 1.0
-RATE = 16000
 _WINDOW = np.hanning(SIZE)
 
 

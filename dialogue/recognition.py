@@ -1,7 +1,9 @@
 """Speech recognition behind one small protocol, constrained by the grammar source.
 
-`Recognizer.recognise(audio)` gives a `Hypothesis`: the words heard, a
-confidence, and alternatives. The PocketSphinx backend decodes with the JSGF
+`Recognizer.stream()` decodes one utterance while it is spoken (`feed`
+samples as they come, `finish` when it has ended); `Recognizer.recognise(audio)`
+does the same for a whole recording. Either gives a `Hypothesis`: the words
+heard, a confidence, and alternatives. The PocketSphinx backend decodes with the JSGF
 that `dialogue.grammar` writes, so what it hears is always a sentence of
 the grammar (or nothing); words its dictionary lacks are reported when it
 starts, never silently dropped. Beside it runs a garbage path: a phone
@@ -16,7 +18,7 @@ its whole vocabulary, so it is refused. Words the model does not know are
 listed when it starts, and the phrases that use them are left out.
 
 PocketSphinx's confidence is its best path's score, which is not calibrated
-(see `PocketSphinxRecognizer.recognise`); tests/benchmarks/bench_speech.py
+(see `PocketSphinxRecognizer._hypothesis`); tests/benchmarks/bench_speech.py
 measures what the thresholds in `dialogue.listening` do with it.
 """
 

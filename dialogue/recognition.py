@@ -118,7 +118,6 @@ class PocketSphinxRecognizer:
     # A new voice, microphone or room moves it by 3 to 10 at first (the first "run it" of a session
     # was heard as nothing), and by under 1 once it has settled.
     CMN_SETTLED = 1.5
-    SURE_ENOUGH = 0.5  # a first pass heard at least this well is kept: a second costs latency
 
     def stream(self, on_partial=None) -> "PocketSphinxStream":
         """Start an utterance: feed it samples as they come, `finish()` when it has ended."""
@@ -172,9 +171,10 @@ class PocketSphinxStream:
     only its last block and the decoders' final step are left to do.
 
     PocketSphinx follows the speaker's cepstral mean from utterance to
-    utterance. While it is still settling (a new voice or room), an
-    utterance heard badly is decoded a second time with the mean it has
-    just learned; that second pass does cost latency, but it is rare.
+    utterance. While it is still settling (a new voice, microphone or
+    room), an utterance heard as nothing is decoded a second time with the
+    mean it has just learned; that second pass does cost latency, but it is
+    rare.
     """
 
     BLOCK = 1600  # cleaned samples fed to the decoders at a time (100 ms), whatever size the audio came in
@@ -207,8 +207,10 @@ class PocketSphinxStream:
         if self._pending:
             recognizer._process(self._pending)
         hyp = recognizer._end()
-        unsure = hyp is None or not hyp.hypstr or hyp.best_score < recognizer.SURE_ENOUGH
-        if unsure and abs(recognizer._mean_energy() - self.energy) > recognizer.CMN_SETTLED:
+        # Only an utterance heard as nothing: decoding again whatever was heard unsurely made 14 of
+        # the tuning set's 124 commands in babble at 10 dB take two passes, for no more heard right.
+        heard_nothing = hyp is None or not hyp.hypstr
+        if heard_nothing and abs(recognizer._mean_energy() - self.energy) > recognizer.CMN_SETTLED:
             data = b"".join(self._cleaned)
             recognizer._start()
             for start in range(0, len(data), self.BLOCK * 2):

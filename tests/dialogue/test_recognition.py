@@ -88,7 +88,7 @@ def test_a_fresh_recogniser_hears_its_first_commands(understanding):
         assert PocketSphinxRecognizer(understanding.grammar).recognise(audio).text == words
 
 
-def test_an_utterance_heard_badly_while_the_mean_moves_is_decoded_again(understanding):
+def test_an_utterance_heard_as_nothing_while_the_mean_moves_is_decoded_again(understanding):
     """From PocketSphinx's own start for the mean: the first pass hears nothing, the second, with the mean it learned, does."""
     from pathlib import Path
 

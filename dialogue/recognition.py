@@ -113,11 +113,16 @@ class PocketSphinxRecognizer:
             raise RecognitionError(f"PocketSphinx could not load the grammar: {exc}") from None
         finally:
             Path(handle.name).unlink(missing_ok=True)
+        self.utterances = 0  # streams started, for telling a session that is still settling
 
     # How far the cepstral mean's energy term may move in one utterance before it is decoded again.
     # A new voice, microphone or room moves it by 3 to 10 at first (the first "run it" of a session
     # was heard as nothing), and by under 1 once it has settled.
     CMN_SETTLED = 1.5
+    # Only a session's first utterances are decoded again. Later, in noise, the mean moves with the
+    # noise, not the voice: on the tuning set in babble at 5 dB, 7 of 124 commands took a second
+    # pass and none more was heard right.
+    SETTLING_UTTERANCES = 3
 
     def stream(self, on_partial=None) -> "PocketSphinxStream":
         """Start an utterance: feed it samples as they come, `finish()` when it has ended."""
@@ -171,10 +176,9 @@ class PocketSphinxStream:
     only its last block and the decoders' final step are left to do.
 
     PocketSphinx follows the speaker's cepstral mean from utterance to
-    utterance. While it is still settling (a new voice, microphone or
-    room), an utterance heard as nothing is decoded a second time with the
-    mean it has just learned; that second pass does cost latency, but it is
-    rare.
+    utterance. While it is still settling (the first utterances of a
+    session, with a new voice, microphone or room), an utterance heard as
+    nothing is decoded a second time with the mean it has just learned.
     """
 
     BLOCK = 1600  # cleaned samples fed to the decoders at a time (100 ms), whatever size the audio came in
@@ -184,6 +188,8 @@ class PocketSphinxStream:
         self.on_partial = on_partial
         self.cleaner = SpeechCleaner()
         self.energy = recognizer._mean_energy()
+        self.settling = recognizer.utterances < recognizer.SETTLING_UTTERANCES
+        recognizer.utterances += 1
         self._pending = b""
         self._cleaned: list[bytes] = []  # kept for a second pass
         recognizer._start()
@@ -210,7 +216,7 @@ class PocketSphinxStream:
         # Only an utterance heard as nothing: decoding again whatever was heard unsurely made 14 of
         # the tuning set's 124 commands in babble at 10 dB take two passes, for no more heard right.
         heard_nothing = hyp is None or not hyp.hypstr
-        if heard_nothing and abs(recognizer._mean_energy() - self.energy) > recognizer.CMN_SETTLED:
+        if self.settling and heard_nothing and abs(recognizer._mean_energy() - self.energy) > recognizer.CMN_SETTLED:
             data = b"".join(self._cleaned)
             recognizer._start()
             for start in range(0, len(data), self.BLOCK * 2):

@@ -89,7 +89,10 @@ def test_a_fresh_recogniser_hears_its_first_commands(understanding):
 
 
 def test_an_utterance_heard_as_nothing_while_the_mean_moves_is_decoded_again(understanding):
-    """From PocketSphinx's own start for the mean: the first pass hears nothing, the second, with the mean it learned, does."""
+    """From PocketSphinx's own start for the mean: the first pass hears nothing, the second, with the mean it learned, does.
+
+    That is for a session's first utterances only; later the mean moves with the noise.
+    """
     from pathlib import Path
 
     from dialogue.endpoint import trim_to_speech
@@ -103,6 +106,10 @@ def test_an_utterance_heard_as_nothing_while_the_mean_moves_is_decoded_again(und
         one_pass.decoder.set_cmn("40,3,-1")
         one_pass.CMN_SETTLED = float("inf")  # one pass only, as PocketSphinx alone does
         assert one_pass.recognise(audio).text == ""
+        settled = PocketSphinxRecognizer(understanding.grammar)
+        settled.utterances = settled.SETTLING_UTTERANCES  # past a session's start, one pass only
+        settled.decoder.set_cmn("40,3,-1")
+        assert settled.recognise(audio).text == ""
 
 
 def test_a_stream_hears_what_the_whole_recording_gives_however_it_is_cut(understanding):

@@ -191,14 +191,15 @@ class PocketSphinxStream:
         self.settling = recognizer.utterances < recognizer.SETTLING_UTTERANCES
         recognizer.utterances += 1
         self._pending = b""
-        self._cleaned: list[bytes] = []  # kept for a second pass
+        self._cleaned: list[bytes] = []  # kept for a second pass, while settling
         recognizer._start()
 
     def feed(self, samples: np.ndarray) -> None:
         self._decode(self.cleaner.feed(samples).astype("<i2").tobytes())
 
     def _decode(self, data: bytes) -> None:
-        self._cleaned.append(data)
+        if self.settling:
+            self._cleaned.append(data)
         self._pending += data
         step = self.BLOCK * 2
         while len(self._pending) >= step:

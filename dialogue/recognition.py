@@ -84,7 +84,41 @@ CMN_START = "64.36,-5.78,-4.85,7.34,-3.98,-1.82,3.67,-9.07,-7.36,-4.61,-1.96,-0.
 SPEECH_LEAVE_OUT = ("opener", "closer", "joiner")
 
 
-class PocketSphinxRecognizer:
+class _Blocks:
+    """Audio handed to a decoder in blocks of BLOCK samples, whatever size it came in, so what is
+    heard never depends on how it was cut. A stream says what one block does (`_block`)."""
+
+    BLOCK = 1600  # 100 ms
+
+    _pending = b""
+
+    def _push(self, data: bytes) -> None:
+        self._pending += data
+        step = self.BLOCK * 2
+        while len(self._pending) >= step:
+            block, self._pending = self._pending[:step], self._pending[step:]
+            self._block(block)
+
+    def _flush(self) -> None:
+        if self._pending:
+            block, self._pending = self._pending, b""
+            self._block(block)
+
+    def _block(self, block: bytes) -> None:
+        raise NotImplementedError
+
+
+class _WholeRecordings:
+    """`recognise(audio)` for a recogniser with streams: the whole recording fed as one piece."""
+
+    def recognise(self, audio: Audio, on_partial=None) -> Hypothesis:
+        """One whole utterance, decoded exactly as a stream of the same samples would be."""
+        stream = self.stream(on_partial)
+        stream.feed(audio.samples)
+        return stream.finish()
+
+
+class PocketSphinxRecognizer(_WholeRecordings):
     """PocketSphinx with its bundled US English model, constrained by the grammar's JSGF."""
 
     def __init__(self, grammar: Grammar) -> None:
@@ -128,12 +162,6 @@ class PocketSphinxRecognizer:
         """Start an utterance: feed it samples as they come, `finish()` when it has ended."""
         return PocketSphinxStream(self, on_partial)
 
-    def recognise(self, audio: Audio, on_partial=None) -> Hypothesis:
-        """One whole utterance, decoded exactly as a stream of the same samples would be."""
-        stream = self.stream(on_partial)
-        stream.feed(audio.samples)
-        return stream.finish()
-
     def _hypothesis(self, hyp) -> Hypothesis:
         if hyp is None or not hyp.hypstr:
             return Hypothesis("", 0.0)
@@ -168,7 +196,7 @@ class PocketSphinxRecognizer:
         return self.decoder.hyp()
 
 
-class PocketSphinxStream:
+class PocketSphinxStream(_Blocks):
     """One utterance being decoded while it is spoken: cleaned, then fed to both decoders in blocks.
 
     The cleaner (`dialogue.cleaning`) learns the room and the voice from the
@@ -181,8 +209,6 @@ class PocketSphinxStream:
     nothing is decoded a second time with the mean it has just learned.
     """
 
-    BLOCK = 1600  # cleaned samples fed to the decoders at a time (100 ms), whatever size the audio came in
-
     def __init__(self, recognizer: PocketSphinxRecognizer, on_partial=None) -> None:
         self.recognizer = recognizer
         self.on_partial = on_partial
@@ -190,38 +216,36 @@ class PocketSphinxStream:
         self.energy = recognizer._mean_energy()
         self.settling = recognizer.utterances < recognizer.SETTLING_UTTERANCES
         recognizer.utterances += 1
-        self._pending = b""
         self._cleaned: list[bytes] = []  # kept for a second pass, while settling
         recognizer._start()
 
     def feed(self, samples: np.ndarray) -> None:
-        self._decode(self.cleaner.feed(samples).astype("<i2").tobytes())
+        self._decode(self.cleaner.feed(samples))
 
-    def _decode(self, data: bytes) -> None:
+    def _decode(self, cleaned: np.ndarray) -> None:
+        data = cleaned.astype("<i2").tobytes()
         if self.settling:
             self._cleaned.append(data)
-        self._pending += data
-        step = self.BLOCK * 2
-        while len(self._pending) >= step:
-            block, self._pending = self._pending[:step], self._pending[step:]
-            self.recognizer._process(block)
-            if self.on_partial is not None and self.recognizer.decoder.hyp() is not None:
-                self.on_partial(self.recognizer.decoder.hyp().hypstr)
+        self._push(data)
+
+    def _block(self, block: bytes) -> None:
+        self.recognizer._process(block)
+        if self.on_partial is not None and self.recognizer.decoder.hyp() is not None:
+            self.on_partial(self.recognizer.decoder.hyp().hypstr)
 
     def finish(self) -> Hypothesis:
         recognizer = self.recognizer
-        self._decode(self.cleaner.finish().astype("<i2").tobytes())
-        if self._pending:
-            recognizer._process(self._pending)
+        self._decode(self.cleaner.finish())
+        self._flush()
         hyp = recognizer._end()
         # Only an utterance heard as nothing: decoding again whatever was heard unsurely made 14 of
         # the tuning set's 124 commands in babble at 10 dB take two passes, for no more heard right.
         heard_nothing = hyp is None or not hyp.hypstr
         if self.settling and heard_nothing and abs(recognizer._mean_energy() - self.energy) > recognizer.CMN_SETTLED:
-            data = b"".join(self._cleaned)
             recognizer._start()
-            for start in range(0, len(data), self.BLOCK * 2):
-                recognizer._process(data[start:start + self.BLOCK * 2])
+            self.on_partial = None  # the second pass is not heard as it goes
+            self._push(b"".join(self._cleaned))
+            self._flush()
             hyp = recognizer._end()
         return recognizer._hypothesis(hyp)
 
@@ -237,7 +261,7 @@ def vosk_model_dir(given: str | os.PathLike[str] | None = None) -> Path:
     return Path(chosen)
 
 
-class VoskRecognizer:
+class VoskRecognizer(_WholeRecordings):
     """Vosk (Kaldi) with a runtime phrase list. `phrases` are the sentences it should expect."""
 
     def __init__(self, model_dir: str | os.PathLike[str], phrases: list[str]) -> None:
@@ -271,41 +295,27 @@ class VoskRecognizer:
         """Start an utterance: feed it samples as they come, `finish()` when it has ended."""
         return VoskStream(self, on_partial)
 
-    def recognise(self, audio: Audio, on_partial=None) -> Hypothesis:
-        """One whole utterance, decoded exactly as a stream of the same samples would be."""
-        stream = self.stream(on_partial)
-        stream.feed(audio.samples)
-        return stream.finish()
 
-
-class VoskStream:
+class VoskStream(_Blocks):
     """One utterance being decoded by Vosk while it is spoken, in blocks of 100 ms."""
-
-    BLOCK = 1600
 
     def __init__(self, recognizer: VoskRecognizer, on_partial=None) -> None:
         self.kaldi = recognizer._vosk.KaldiRecognizer(recognizer.model, 16000, recognizer.grammar)
         self.kaldi.SetWords(True)
         self.on_partial = on_partial
-        self._pending = b""
         self._pieces: list[dict] = []
 
     def feed(self, samples: np.ndarray) -> None:
-        self._pending += samples.astype("<i2").tobytes()
-        step = self.BLOCK * 2
-        while len(self._pending) >= step:
-            block, self._pending = self._pending[:step], self._pending[step:]
-            self._accept(block)
+        self._push(samples.astype("<i2").tobytes())
 
-    def _accept(self, block: bytes) -> None:
+    def _block(self, block: bytes) -> None:
         if self.kaldi.AcceptWaveform(block):
             self._pieces.append(json.loads(self.kaldi.Result()))
         elif self.on_partial is not None:
             self.on_partial(json.loads(self.kaldi.PartialResult()).get("partial", ""))
 
     def finish(self) -> Hypothesis:
-        if self._pending:
-            self._accept(self._pending)
+        self._flush()
         self._pieces.append(json.loads(self.kaldi.FinalResult()))
         words = [w for piece in self._pieces for w in piece.get("result", [])]
         if not words:

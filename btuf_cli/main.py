@@ -165,6 +165,9 @@ def _parser() -> argparse.ArgumentParser:
     talk.add_grammar(commands)
     talk.add_transcribe(commands)
     talk.add_demo(commands)
+    from .enrol import add_enrol
+
+    add_enrol(commands)
     return parser
 
 

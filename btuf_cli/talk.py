@@ -90,7 +90,7 @@ def _print_turn(line, turn) -> None:
     sys.stdout.flush()
 
 
-def _listener(manager, asr: str, vosk_model: str | None):
+def _listener(manager, asr: str, vosk_model: str | None, speaker: str | None = None):
     """For audio lines: a function from a WAV path to what was heard (the recogniser is built once, when needed)."""
     from dialogue.audio import read_wav
     from dialogue.listening import listen
@@ -101,7 +101,7 @@ def _listener(manager, asr: str, vosk_model: str | None):
     def hear(path: str):
         nonlocal recognizer
         if recognizer is None:
-            recognizer = make_recognizer(asr, manager.understanding, vosk_model)
+            recognizer = make_recognizer(asr, manager.understanding, vosk_model, speaker)
         return listen(recognizer, manager.understanding, read_wav(path), manager.tree)
 
     return hear
@@ -109,7 +109,8 @@ def _listener(manager, asr: str, vosk_model: str | None):
 
 def run_transcript(path: str | Path, *, scenario: str, seed: int, store: TreeStore, session: Path,
                    start=None, gui: bool = False, registry=None, echo: bool = False, narrate=None,
-                   resume: bool = False, asr: str = "pocketsphinx", vosk_model: str | None = None):
+                   resume: bool = False, asr: str = "pocketsphinx", vosk_model: str | None = None,
+                   speaker: str | None = None):
     narrate = narrate or ((lambda line: print(f"    {line}", flush=True)) if echo else None)
     """Replay one transcript in a fresh session; returns (manager, result)."""
     from dialogue.manager import DialogueManager
@@ -123,7 +124,7 @@ def run_transcript(path: str | Path, *, scenario: str, seed: int, store: TreeSto
                               start=start, narrate=narrate)
     try:
         result = replay(manager, lines, on_input=_print_input if echo else None, on_turn=_print_turn if echo else None,
-                        listen=_listener(manager, asr, vosk_model))
+                        listen=_listener(manager, asr, vosk_model, speaker))
     finally:
         manager.close()
     return manager, result
@@ -138,7 +139,8 @@ def cmd_replay(args: argparse.Namespace) -> int:
     session = Path(args.session) if args.session else Path("out") / "replay" / stem
     manager, result = run_transcript(args.transcript, scenario=args.scenario, seed=args.seed, store=store,
                                      session=session, start=start, registry=registry, echo=not args.json,
-                                     resume=args.resume, asr=args.asr, vosk_model=args.vosk_model)
+                                     resume=args.resume, asr=args.asr, vosk_model=args.vosk_model,
+                                     speaker=args.speaker)
     tree_path = files.save(manager.tree, Path(args.out) if args.out else session / "final.yaml")
     report = _session_report(manager, result, tree_path, args.transcript, args.scenario)
     if args.json:
@@ -195,7 +197,7 @@ def _start_listening(args, manager, feed, say):
     from dialogue.recognition import make_recognizer
 
     microphone = Microphone()  # raises MicrophoneError, said to the user, when there is none
-    recognizer = make_recognizer(args.asr, manager.understanding, args.vosk_model)
+    recognizer = make_recognizer(args.asr, manager.understanding, args.vosk_model, args.speaker)
     unknown = getattr(recognizer, "unknown_words", [])
     if unknown:
         say(f"The recogniser does not know these words, so phrases with them cannot be said: {', '.join(unknown)}.")
@@ -471,6 +473,7 @@ def _add_asr_options(parser) -> None:
     parser.add_argument("--asr", choices=("pocketsphinx", "vosk"), default="pocketsphinx",
                         help="the recogniser for audio (default: pocketsphinx, built in)")
     parser.add_argument("--vosk-model", metavar="DIR", help="a Vosk model folder (default: $BTUF_VOSK_MODEL)")
+    parser.add_argument("--speaker", metavar="NAME", help="hear with the model adapted to this speaker (btuf enrol NAME)")
 
 
 def cmd_transcribe(args: argparse.Namespace) -> int:
@@ -483,7 +486,7 @@ def cmd_transcribe(args: argparse.Namespace) -> int:
 
     store = TreeStore(args.store) if args.store else TreeStore()
     understanding = Understanding(_registry(), store.names())
-    recognizer = make_recognizer(args.asr, understanding, args.vosk_model)
+    recognizer = make_recognizer(args.asr, understanding, args.vosk_model, args.speaker)
     status = EXIT_OK
     for path in args.wav:
         try:

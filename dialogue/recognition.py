@@ -119,9 +119,12 @@ class _WholeRecordings:
 
 
 class PocketSphinxRecognizer(_WholeRecordings):
-    """PocketSphinx with its bundled US English model, constrained by the grammar's JSGF."""
+    """PocketSphinx with its bundled US English model, constrained by the grammar's JSGF.
 
-    def __init__(self, grammar: Grammar) -> None:
+    `model` is a speaker's adapted model folder (`dialogue.adaptation`), used by both decoders.
+    """
+
+    def __init__(self, grammar: Grammar, model: str | os.PathLike[str] | None = None) -> None:
         try:
             from pocketsphinx import Decoder
         except ImportError:
@@ -132,19 +135,23 @@ class PocketSphinxRecognizer(_WholeRecordings):
             jsgf = _without_word(jsgf, word)
         with tempfile.NamedTemporaryFile("w", suffix=".gram", delete=False) as handle:
             handle.write(jsgf)
+        from pocketsphinx import get_model_path
+
+        models = Path(get_model_path()) / "en-us"
+        acoustic = {"hmm": str(model), "dict": str(models / "cmudict-en-us.dict")} if model is not None else {}
         try:
             # No lattice best-path pass at the end of an utterance: it costs seconds on long commands
             # and the FSG search's own best path is what we use.
-            self.decoder = Decoder(jsgf=handle.name, loglevel="FATAL", bestpath=False, cmninit=CMN_START)
+            self.decoder = Decoder(jsgf=handle.name, loglevel="FATAL", bestpath=False, cmninit=CMN_START, **acoustic)
             # The garbage path: the same audio decoded as free phones (PocketSphinx's phone bigram), to
             # see whether the grammar's words are what was said or only the nearest sentence to it.
             # The weights were chosen on voices and sentences the benchmark does not use.
-            from pocketsphinx import get_model_path
-
-            phones = Path(get_model_path()) / "en-us" / "en-us-phone.lm.bin"
-            self.phone_loop = Decoder(allphone=str(phones), loglevel="FATAL", bestpath=False, lw=2.0, beam=1e-20, pbeam=1e-20)
+            phones = models / "en-us-phone.lm.bin"
+            self.phone_loop = Decoder(allphone=str(phones), loglevel="FATAL", bestpath=False, lw=2.0, beam=1e-20, pbeam=1e-20,
+                                      **acoustic)
         except RuntimeError as exc:
-            raise RecognitionError(f"PocketSphinx could not load the grammar: {exc}") from None
+            what = f"the model in {model}" if model is not None else "the grammar"
+            raise RecognitionError(f"PocketSphinx could not start with {what}: {exc}") from None
         finally:
             Path(handle.name).unlink(missing_ok=True)
         self.utterances = 0  # streams started, for telling a session that is still settling
@@ -366,10 +373,19 @@ def _without_word(jsgf: str, word: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def make_recognizer(asr: str, understanding, vosk_model: str | None = None) -> Recognizer:
-    """The recogniser a command line asked for: "pocketsphinx" (built in) or "vosk" (needs a model)."""
+def make_recognizer(asr: str, understanding, vosk_model: str | None = None, speaker: str | None = None) -> Recognizer:
+    """The recogniser a command line asked for: "pocketsphinx" (built in) or "vosk" (needs a model).
+
+    `speaker` names an enrolled speaker (`btuf enrol`), whose adapted model PocketSphinx uses.
+    """
+    if speaker is not None and asr != "pocketsphinx":
+        raise RecognitionError("Speaker profiles adapt PocketSphinx's model; Vosk cannot use them.")
     if asr == "pocketsphinx":
-        return PocketSphinxRecognizer(understanding.grammar)
+        if speaker is None:
+            return PocketSphinxRecognizer(understanding.grammar)
+        from .adaptation import speaker_model
+
+        return PocketSphinxRecognizer(understanding.grammar, speaker_model(speaker))
     if asr == "vosk":
         return VoskRecognizer(vosk_model_dir(vosk_model), understanding.grammar.sentences())
     raise RecognitionError(f"There is no recogniser called '{asr}'; choose pocketsphinx or vosk.")

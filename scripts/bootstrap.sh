@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Set up everything BTUF needs on a fresh machine: the Debian packages for
-# pictures (Graphviz) and speech (espeak-ng), and a .venv with BTUF installed
+# pictures (Graphviz), speech (espeak-ng, PortAudio) and enrolment (sphinxtrain), and a .venv with BTUF installed
 # editable with its dev extras. Safe to run again: it only does what is missing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,13 +13,17 @@ command -v dot >/dev/null 2>&1 || missing+=(graphviz)
 command -v espeak-ng >/dev/null 2>&1 || missing+=(espeak-ng)
 # PortAudio, for the microphone (btuf voice); without it BTUF says so and takes typing.
 { ldconfig -p 2>/dev/null | grep -q libportaudio.so.2; } || missing+=(libportaudio2)
+# sphinxtrain's tools, for adapting the recogniser to a speaker (btuf enrol); listening does not need them.
+command -v sphinx_fe >/dev/null 2>&1 || missing+=(sphinxbase-utils)
+command -v pocketsphinx_mdef_convert >/dev/null 2>&1 || missing+=(pocketsphinx)
+[ -x /usr/lib/sphinxtrain/bw ] || missing+=(sphinxtrain)
 if [ ${#missing[@]} -gt 0 ]; then
   if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
     echo "bootstrap: installing ${missing[*]} from Debian"
     DEBIAN_FRONTEND=noninteractive apt-get update -qq >/dev/null
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >/dev/null
   else
-    echo "bootstrap: ${missing[*]} missing; BTUF works without them (no pictures, speech or microphone)."
+    echo "bootstrap: ${missing[*]} missing; BTUF works without them (no pictures, speech, microphone or enrolment)."
     echo "bootstrap: to get them, run: sudo apt-get install -y ${missing[*]}"
   fi
 fi

@@ -104,6 +104,18 @@ def babble_track(folder: Path) -> np.ndarray:
     return out
 
 
+def enrolled(voice: str, understanding, folder: Path):
+    """A PocketSphinx recogniser adapted to `voice` from the enrolment sentences (none is a command here)."""
+    from dialogue.adaptation import adapt, enrolment_sentences
+    from dialogue.recognition import PocketSphinxRecognizer
+
+    recordings = [(speak(sentence, voice, 160, folder / f"enrol-{voice}-{i}.wav"), sentence)
+                  for i, sentence in enumerate(enrolment_sentences())]
+    report = adapt(recordings, folder / f"speaker-{voice}")
+    print(f"enrolled {voice}: {report}", file=sys.stderr, flush=True)
+    return PocketSphinxRecognizer(understanding.grammar, folder / f"speaker-{voice}")
+
+
 def as_spoken(recognizer, understanding, audio: Audio):
     """Decode `audio` as a microphone delivers it, 30 ms at a time, on a clock that runs as the speech does.
 
@@ -140,15 +152,22 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="2 voices, 1 rate, clean and 10 dB only")
     parser.add_argument("--json", action="store_true")
     parser.add_argument("--no-endpoint", action="store_true", help="decode whole files, noise before and after included")
+    parser.add_argument("--enrol", action="store_true",
+                        help="enrol each voice first (the enrolment sentences, clean, at 160 words a minute) and hear it "
+                             "with its adapted model")
     args = parser.parse_args()
     voices, rates, snrs = (VOICES[:2], RATES[:1], [10]) if args.quick else (VOICES, RATES, SNRS)
 
     understanding = Understanding(load_registry(plugins=False), ["pick and place"])
-    recognizer = make_recognizer(args.asr, understanding, args.vosk_model)
     rng = np.random.default_rng(0)
     results: dict[str, dict] = {}
     with tempfile.TemporaryDirectory(prefix="btuf-speech-") as scratch:
         folder = Path(scratch)
+        if args.enrol:
+            recognizers = {voice: enrolled(voice, understanding, folder) for voice in voices}
+        else:
+            shared = make_recognizer(args.asr, understanding, args.vosk_model)
+            recognizers = {voice: shared for voice in voices}
         white = rng.normal(0, 3000, RATE * 30)
         babble = babble_track(folder)
         conditions = [("clean", None, None)] + [(f"{kind} {snr} dB", noise, snr) for snr in snrs
@@ -161,7 +180,7 @@ def main() -> None:
                         clean = speak(command, voice, rate, folder / f"{voice}-{rate}-{i}.wav")
                         samples = clean.samples if noise is None else mix(clean.samples, noise, snr, rng)
                         audio = trim_to_speech(Audio(samples, RATE, 1)) if ENDPOINT else Audio(samples, RATE, 1)
-                        hypothesis, heard, latency, busy = as_spoken(recognizer, understanding, audio)
+                        hypothesis, heard, latency, busy = as_spoken(recognizers[voice], understanding, audio)
                         want = understanding.parse(command).intents
                         # Right: taken as the command that was said, applied or asked about; asked again is not right.
                         rows.append({"voice": voice, "rate": rate, "command": command, "heard": hypothesis.text,
@@ -177,7 +196,7 @@ def main() -> None:
         for voice in voices:
             for i, sentence in enumerate(OUT_OF_GRAMMAR):
                 audio = speak(sentence, voice, rates[0], folder / f"oog-{voice}-{i}.wav")
-                heard = decide(recognizer.recognise(trim_to_speech(audio) if ENDPOINT else audio), understanding)
+                heard = decide(recognizers[voice].recognise(trim_to_speech(audio) if ENDPOINT else audio), understanding)
                 is_edit = bool({intent["intent"] for intent in heard.intents} & EDIT_KINDS)
                 oog.append({"heard": heard.heard, "decision": heard.decision, "edit": is_edit})
         results["out of grammar"] = {

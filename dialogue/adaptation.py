@@ -1,0 +1,256 @@
+"""PocketSphinx's acoustic model adapted to one speaker, from a few sentences they read aloud.
+
+The bundled US English model was trained on other people's voices; every
+voice it has not heard sits a little off its Gaussians, and noise pushes it
+further. A speaker reads the enrolment sentences once (grammars/enrolment.txt,
+`btuf enrol`): sphinxtrain's Baum-Welch pass (`bw`) aligns each recording with
+its sentence and counts how the speaker's sounds fall on the model's
+Gaussians, and `map_adapt` moves the model towards them. MAP moves each
+Gaussian only as far as there is data for it, so sounds the sentences lack
+stay where they were. The result is a speaker profile: a model folder that
+`PocketSphinxRecognizer(model=...)` loads instead of the bundled one.
+
+The recordings are trimmed and cleaned exactly as the recogniser trims and
+cleans what it hears (`dialogue.cleaning`), so the model learns the speech it
+will be given. The tools come from Debian's sphinxtrain, sphinxbase-utils
+(`sphinx_fe`) and pocketsphinx (`pocketsphinx_mdef_convert`) packages; they are
+needed to enrol, not to listen. tests/benchmarks/bench_speech.py --enrol
+measures what a profile does.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import struct
+import subprocess
+import tempfile
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from btuf.store import slug
+
+from .audio import RATE, Audio
+from .cleaning import clean
+from .endpoint import trim_to_speech, speech_region
+from .recognition import RecognitionError, _in_dictionary, _pronunciation
+
+__all__ = ["AdaptationError", "enrolment_sentences", "missing_tools", "adapt", "speakers_dir", "speaker_model",
+           "speaker_names", "MIN_RECORDINGS"]
+
+MIN_RECORDINGS = 10  # fewer sentences than this move the model too little, or the wrong way
+# A recording this much shorter or longer per sound than speech can be is not its sentence.
+SECONDS_PER_PHONE = (0.03, 0.4)
+PROFILE_FILES = ("mdef", "means", "variances", "mixture_weights", "transition_matrices", "feat.params", "noisedict")
+# Debian package of each tool; bw and map_adapt live in sphinxtrain's own folder, not on PATH.
+TOOLS = {"sphinx_fe": "sphinxbase-utils", "pocketsphinx_mdef_convert": "pocketsphinx", "bw": "sphinxtrain",
+         "map_adapt": "sphinxtrain"}
+TOOL_TIMEOUT = 300  # seconds; bw waits minutes for a file it cannot find instead of failing
+SPHINXTRAIN_DIRS = ("/usr/lib/sphinxtrain", "/usr/local/lib/sphinxtrain", "/usr/libexec/sphinxtrain")
+
+
+class AdaptationError(RecognitionError):
+    """Enrolment that cannot be done, said in words; nothing is written."""
+
+
+def enrolment_sentences() -> list[str]:
+    path = Path(__file__).resolve().parents[1] / "grammars" / "enrolment.txt"
+    lines = path.read_text(encoding="utf-8").splitlines()
+    return [line.strip() for line in lines if line.strip() and not line.startswith("#")]
+
+
+def _tool(name: str) -> str | None:
+    found = shutil.which(name)
+    if found:
+        return found
+    for folder in SPHINXTRAIN_DIRS:
+        candidate = Path(folder) / name
+        if candidate.is_file() and os.access(candidate, os.X_OK):
+            return str(candidate)
+    return None
+
+
+def missing_tools() -> list[str]:
+    """The Debian packages whose tools enrolment needs and this machine lacks."""
+    return sorted({package for tool, package in TOOLS.items() if _tool(tool) is None})
+
+
+def speakers_dir() -> Path:
+    """Where speaker profiles live: $XDG_DATA_HOME/btuf/speakers (~/.local/share/btuf/speakers)."""
+    base = os.environ.get("XDG_DATA_HOME") or str(Path.home() / ".local" / "share")
+    return Path(base) / "btuf" / "speakers"
+
+
+def speaker_names(folder: Path | None = None) -> list[str]:
+    folder = folder or speakers_dir()
+    return sorted(p.name for p in folder.iterdir() if (p / "speaker.json").is_file()) if folder.is_dir() else []
+
+
+def speaker_model(name: str, folder: Path | None = None) -> Path:
+    """The model folder of the speaker called `name`, checked to be a whole profile."""
+    folder = folder or speakers_dir()
+    path = folder / slug(name)
+    if not slug(name) or not (path / "speaker.json").is_file():
+        known = speaker_names(folder)
+        hint = f" The speakers enrolled are: {', '.join(known)}." if known else " Nobody has enrolled yet."
+        raise AdaptationError(f"There is no speaker called '{name}': enrol them with 'btuf enrol {name}'.{hint}")
+    lacking = [f for f in PROFILE_FILES if not (path / f).is_file()]
+    if lacking:
+        raise AdaptationError(f"The speaker profile in {path} is incomplete (it lacks {', '.join(lacking)}); "
+                              f"enrol '{name}' again.")
+    return path
+
+
+def adapt(recordings: Sequence[tuple[Audio, str]], out: Path) -> dict:
+    """Adapt the bundled model to the speaker of `recordings` (audio, the sentence read) into `out`.
+
+    `out` is replaced only when everything worked. Returns what was measured: the sentences used,
+    their seconds of speech, and the Baum-Welch pass's mean log likelihood per frame.
+    """
+    if len(recordings) < MIN_RECORDINGS:
+        raise AdaptationError(f"Enrolment needs at least {MIN_RECORDINGS} sentences read aloud; there were "
+                              f"{len(recordings)}.")
+    unknown = sorted({w for _, text in recordings for w in text.split() if not _in_dictionary(w)})
+    if unknown:
+        raise AdaptationError(f"These words have no pronunciation, so their sentences cannot be used: {', '.join(unknown)}.")
+    speech = [_speech(audio, text, i) for i, (audio, text) in enumerate(recordings, 1)]
+    missing = missing_tools()
+    if missing:
+        raise AdaptationError(f"Enrolment needs sphinxtrain's tools: sudo apt-get install -y {' '.join(missing)}")
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="btuf-enrol-") as scratch:
+        work = Path(scratch)
+        base = _trainable_base(work / "base")
+        counts = work / "counts"
+        counts.mkdir()
+        ids = []
+        for i, ((_, text), samples) in enumerate(zip(recordings, speech)):
+            ids.append(f"s{i:03d}")
+            samples.astype("<i2").tofile(counts / f"{ids[-1]}.raw")
+        (counts / "ids").write_text("\n".join(ids) + "\n")
+        (counts / "words").write_text("".join(f"<s> {text} </s> ({i})\n" for i, (_, text) in zip(ids, recordings)))
+        _run(work, "sphinx_fe", "-argfile", base / "feat.params", "-samprate", str(RATE), "-c", counts / "ids",
+             "-di", counts, "-do", counts, "-ei", "raw", "-eo", "mfc", "-raw", "yes")
+        if not all((counts / f"{i}.mfc").is_file() for i in ids):
+            raise AdaptationError("sphinx_fe did not make the features of every recording; nothing was changed.")
+        log = _run(work, "bw", "-hmmdir", base, "-moddeffn", base / "mdef.txt", "-ts2cbfn", ".ptm.",
+                   "-feat", "1s_c_d_dd", "-svspec", "0-12/13-25/26-38", "-cmn", "current", "-agc", "none",
+                   "-dictfn", _dictionary_path(), "-fdictfn", base / "noisedict", "-ctlfn", counts / "ids",
+                   "-lsnfn", counts / "words", "-cepdir", counts, "-cepext", "mfc", "-accumdir", counts)
+        aligned = re.search(r"overall> stats (\d+) \(-?\d+\) (\S+)", log)
+        if aligned is None or int(aligned.group(1)) == 0:
+            raise AdaptationError("None of the recordings could be aligned with its sentence; nothing was changed.")
+        new = Path(tempfile.mkdtemp(prefix=f".{out.name}-", dir=out.parent))
+        try:
+            _run(work, "map_adapt", "-moddeffn", base / "mdef.txt", "-ts2cbfn", ".ptm.", "-meanfn", base / "means",
+                 "-varfn", base / "variances", "-mixwfn", base / "mixture_weights", "-tmatfn", base / "transition_matrices",
+                 "-accumdir", counts, "-mapmeanfn", new / "means", "-mapvarfn", new / "variances",
+                 "-mapmixwfn", new / "mixture_weights", "-maptmatfn", new / "transition_matrices")
+            for name in ("mdef", "feat.params", "noisedict"):
+                shutil.copy(base / name, new / name)
+            report = {"sentences": len(recordings), "speech_seconds": round(sum(len(s) for s in speech) / RATE, 1),
+                      "frames": int(aligned.group(1)), "log_likelihood_per_frame": float(aligned.group(2))}
+            (new / "speaker.json").write_text(json.dumps(report, indent=2) + "\n")
+            if out.exists():
+                shutil.rmtree(out)
+            new.rename(out)
+        finally:
+            shutil.rmtree(new, ignore_errors=True)
+    return report
+
+
+def _speech(audio: Audio, text: str, number: int) -> np.ndarray:
+    """A recording trimmed and cleaned as the recogniser would hear it, checked to be its sentence's length."""
+    if speech_region(audio.samples) is None:
+        raise AdaptationError(f"Recording {number} ('{text}') has no speech in it; nothing was changed.")
+    samples = clean(trim_to_speech(audio).samples)
+    phones = sum(len(_pronunciation(w)) for w in text.split())
+    seconds = len(samples) / RATE
+    shortest, longest = (phones * s for s in SECONDS_PER_PHONE)
+    if not shortest <= seconds <= longest + 1.0:
+        raise AdaptationError(f"Recording {number} is {seconds:.1f} s long, which does not fit '{text}' "
+                              f"({shortest:.1f} to {longest + 1.0:.1f} s); was it read in order? Nothing was changed.")
+    return samples
+
+
+def _run(work: Path, tool: str, *arguments) -> str:
+    """Run one sphinxtrain tool; its chatter goes to a log, and only a failure is said."""
+    command = [_tool(tool), *map(str, arguments)]
+    try:
+        done = subprocess.run(command, cwd=work, capture_output=True, text=True, errors="replace", timeout=TOOL_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        raise AdaptationError(f"{tool} took longer than {TOOL_TIMEOUT} s and was stopped; nothing was changed.") from None
+    log = done.stdout + done.stderr
+    (work / f"{tool}.log").write_text(log)
+    if done.returncode != 0:
+        last = next((line for line in reversed(log.splitlines()) if "ERROR" in line or "FATAL" in line), "")
+        raise AdaptationError(f"{tool} failed ({last.strip() or f'exit status {done.returncode}'}); nothing was changed.")
+    return log
+
+
+def _model_path() -> Path:
+    from pocketsphinx import get_model_path
+
+    return Path(get_model_path()) / "en-us"
+
+
+def _dictionary_path() -> Path:
+    return _model_path() / "cmudict-en-us.dict"
+
+
+def _trainable_base(folder: Path) -> Path:
+    """The bundled model with what sphinxtrain needs and PocketSphinx ships packed: a text mdef, float mixture weights."""
+    shutil.copytree(_model_path() / "en-us", folder)
+    _run(folder.parent, "pocketsphinx_mdef_convert", "-text", folder / "mdef", folder / "mdef.txt")
+    _write_s3_3d(folder / "mixture_weights", _read_sendump(folder / "sendump"))
+    return folder
+
+
+def _read_sendump(path: Path) -> np.ndarray:
+    """PocketSphinx's 8-bit mixture weights as probabilities (senones x streams x Gaussians).
+
+    Each byte is a weight's negative log in base 1.0001, shifted right by mixw_shift bits; a port
+    of sphinxtrain's python/cmusphinx/sendump.py.
+    """
+    data = path.read_bytes()
+    pos, shift, streams = 0, 10, 0
+
+    def string() -> str | None:
+        nonlocal pos
+        (size,) = struct.unpack_from("<I", data, pos)
+        pos += 4
+        text = data[pos:pos + size].rstrip(b"\0").decode("ascii", "replace") if size else None
+        pos += size
+        return text
+
+    string()  # the title
+    while (header := string()) is not None:
+        key, _, value = header.partition(" ")
+        if key == "mixw_shift":
+            shift = int(value)
+        elif key == "feature_count":
+            streams = int(value)
+        elif key == "cluster_count" and int(value) != 0:
+            raise AdaptationError(f"{path} holds clustered mixture weights, which enrolment cannot read.")
+    gaussians, senones = struct.unpack_from("<II", data, pos)
+    pos += 8
+    quantised = np.frombuffer(data, np.uint8, streams * gaussians * senones, pos).reshape(streams, gaussians, senones)
+    weights = np.power(1.0001, -(quantised.astype(np.float64) * (1 << shift))).transpose(2, 0, 1)
+    return (weights / weights.sum(axis=2, keepdims=True)).astype(np.float32)
+
+
+def _write_s3_3d(path: Path, array: np.ndarray) -> None:
+    """A Sphinx-III binary parameter file (s3 header, byte-order mark, three sizes, floats)."""
+    with open(path, "wb") as handle:
+        handle.write(b"s3\nversion 1.0\n")
+        misaligned = (handle.tell() + len(b"endhdr\n")) & 3
+        handle.write(b" " * (4 - misaligned) if misaligned else b"")  # the floats start on a 4-byte boundary
+        handle.write(b"endhdr\n")
+        handle.write(struct.pack("=i", 0x11223344))
+        handle.write(struct.pack("=IIII", *array.shape, array.size))
+        handle.write(np.ascontiguousarray(array, dtype="=f4").tobytes())

@@ -1,6 +1,6 @@
 # The two commands a newcomer needs: `make demo` and `make test`.
 # Both bootstrap the machine first (see scripts/bootstrap.sh).
-.PHONY: demo test bench bench-speech tune-speech bootstrap clean
+.PHONY: demo test bench bench-speech bench-speech-enrolled tune-speech bootstrap clean
 
 VENV := .venv
 BTUF := $(VENV)/bin/btuf
@@ -21,6 +21,9 @@ bench: bootstrap
 
 bench-speech: bootstrap
 	$(VENV)/bin/python tests/benchmarks/bench_speech.py
+
+bench-speech-enrolled: bootstrap
+	$(VENV)/bin/python tests/benchmarks/bench_speech.py --enrol
 
 tune-speech: bootstrap
 	$(VENV)/bin/python tests/benchmarks/tune_speech_rejection.py

@@ -73,9 +73,13 @@ def _from_espeak(voice: str, sentences: list[str], folder: Path):
 
 
 def _from_microphone(sentences: list[str]):
-    from dialogue.microphone import Endpointer, Microphone
+    from dialogue.microphone import Endpointer, Microphone, MicrophoneError
 
-    microphone = Microphone()  # raises MicrophoneError, said to the user, when there is none
+    try:
+        microphone = Microphone()
+    except MicrophoneError as error:
+        raise BTUFError(f"{error.message.split(';')[0]}. Record the sentences elsewhere ('btuf enrol --sentences' "
+                        "lists them) and give the WAV files in order: btuf enrol NAME 01.wav 02.wav ...") from None
     print(f"Listening on '{microphone.name}'. Read each sentence aloud when it is shown, in your usual voice.\n")
     recordings, endpointer, frames = [], Endpointer(), microphone.frames()
     for number, sentence in enumerate(sentences, 1):
@@ -87,6 +91,8 @@ def _from_microphone(sentences: list[str]):
                 print(f"  (heard {utterance.seconds:.1f} s)", flush=True)
                 recordings.append((utterance, sentence))
                 break
+        else:
+            raise BTUFError(f"The microphone stopped before sentence {number} was read; nothing was changed.")
     return recordings
 
 

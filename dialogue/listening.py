@@ -34,7 +34,8 @@ from .microphone import Cutter
 from .recognition import Hypothesis, Recognizer, Stream
 from .understanding import Understanding, Understood
 
-__all__ = ["Heard", "Listener", "listen", "decide", "APPLY", "HIGH", "CONFIRM", "DESTRUCTIVE", "EDIT_KINDS"]
+__all__ = ["Heard", "Listener", "listen", "decide", "APPLY", "HIGH", "CONFIRM", "DESTRUCTIVE", "EDIT_KINDS", "FIT_FLOOR",
+           "ADAPTED_FIT_FLOOR", "SURE"]
 
 HIGH = 0.85  # destructive commands are applied without asking only above this
 APPLY = 0.55  # other commands
@@ -46,6 +47,11 @@ SNAP = 75  # how close (rapidfuzz ratio) misheard words must be to a grammar sen
 # heard right, it turns away 1% in quiet, 10% in white noise and 35% in babble at 10 dB (0.18 let
 # 6 room sentences through, for 1%, 7% and 30%).
 FIT_FLOOR = 0.20
+# A model adapted to the speaker (`btuf enrol`) hears their phones better, room talk's too: with
+# 0.20, 38% of the room sentences were still asked about. With the tuning voices enrolled
+# (tune_speech_rejection.py --enrol), 0.36 asks about 5% of them and turns away none of the commands
+# heard right in quiet, 3.5% in white noise and 43% in babble at 10 dB (0.32: 8%, 1.8%, 35%).
+ADAPTED_FIT_FLOOR = 0.36
 SURE = 0.5
 DESTRUCTIVE = {"remove", "move", "load", "new"}
 EDIT_KINDS = {"add_action", "add_condition", "add_chain", "remove", "move", "add_alternative", "undo", "redo", "new", "load"}
@@ -68,7 +74,8 @@ class Heard:
 def decide(hypothesis: Hypothesis, understanding: Understanding, tree: Tree | None = None) -> Heard:
     if not hypothesis.text.strip():
         return Heard("", "", 0.0, "repeat")
-    if hypothesis.fit is not None and hypothesis.fit < FIT_FLOOR and hypothesis.confidence < SURE:
+    floor = ADAPTED_FIT_FLOOR if hypothesis.adapted else FIT_FLOOR
+    if hypothesis.fit is not None and hypothesis.fit < floor and hypothesis.confidence < SURE:
         return Heard(hypothesis.text, hypothesis.text, 0.0, "repeat")  # talk in the room, not a command
     parsed = understanding.parse(hypothesis.text, tree)
     text, snapped = parsed.text or hypothesis.text, 1.0

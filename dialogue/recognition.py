@@ -56,6 +56,9 @@ class Hypothesis:
     # How well the words heard match the sounds heard with no grammar at all (0 to 1), where the
     # recogniser can tell: speech that is not a command fits the grammar's words badly.
     fit: float | None = None
+    # Heard with a model adapted to the speaker (`dialogue.adaptation`): its phones are heard better, so
+    # fits run higher, room talk's too, and `dialogue.listening` holds them to a higher floor.
+    adapted: bool = False
 
 
 class Stream(Protocol):
@@ -154,6 +157,7 @@ class PocketSphinxRecognizer(_WholeRecordings):
             raise RecognitionError(f"PocketSphinx could not start with {what}: {exc}") from None
         finally:
             Path(handle.name).unlink(missing_ok=True)
+        self.adapted = model is not None
         self.utterances = 0  # streams started, for telling a session that is still settling
 
     # How far the cepstral mean's energy term may move in one utterance before it is decoded again.
@@ -177,7 +181,7 @@ class PocketSphinxRecognizer(_WholeRecordings):
         # out-of-grammar sentences through as edits). The lattice posterior `hyp.prob` was worse (about
         # 0.01 for everything). tests/benchmarks/bench_speech.py measures what the thresholds do with it.
         confidence, fit = min(1.0, max(0.0, float(hyp.best_score))), self._fit(hyp.hypstr)
-        return Hypothesis(hyp.hypstr, confidence, fit=fit)
+        return Hypothesis(hyp.hypstr, confidence, fit=fit, adapted=self.adapted)
 
     def _fit(self, text: str) -> float:
         """1 minus the edit distance between the words' phones and the phone loop's, as a share of the longer."""

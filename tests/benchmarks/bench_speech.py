@@ -1,6 +1,8 @@
 """Speech benchmark: commands of every phrase kind, spoken by espeak-ng voices, clean and in noise.
 
-Run with `make bench-speech` (or `.venv/bin/python tests/benchmarks/bench_speech.py [--quick] [--asr vosk]`).
+Run with `make bench-speech` (or `.venv/bin/python tests/benchmarks/bench_speech.py [--quick] [--asr vosk] [--enrol]`).
+With --enrol each voice first reads the enrolment sentences (grammars/enrolment.txt, clean, at
+160 words a minute; none is a command) and is heard with its own adapted model (`btuf enrol`).
 The corpus is made here, in a temporary folder, not committed:
 
 * every command below, by 4 espeak-ng voices at 2 rates;

@@ -7,7 +7,8 @@ plus room talk the benchmark does not contain, and prints, for a grid of `FIT_FL
 commands heard right would be asked again. The values in listening.py were chosen from this,
 so the benchmark stays a held-out measurement; so were the cepstral mean a recogniser starts
 from (it prints where the mean settled) and the noise floor's bounds in dialogue/cleaning.py.
-Asserts nothing.
+With --enrol, each voice is enrolled first (`dialogue.adaptation`) and heard with its adapted
+model, for the thresholds an enrolled speaker's recogniser uses. Asserts nothing.
 """
 
 from __future__ import annotations
@@ -42,27 +43,33 @@ ROOM_TALK = [
 
 
 def main() -> None:
+    enrol = "--enrol" in sys.argv  # each voice enrolled first and heard with its adapted model
     understanding = Understanding(load_registry(plugins=False), ["pick and place"])
-    recognizer = PocketSphinxRecognizer(understanding.grammar)
     rng = np.random.default_rng(1)
     rows = []
     with tempfile.TemporaryDirectory(prefix="btuf-tune-") as scratch:
         folder = Path(scratch)
+        if enrol:
+            recognizers = {voice: bench.enrolled(voice, understanding, folder) for voice in VOICES}
+        else:
+            shared = PocketSphinxRecognizer(understanding.grammar)
+            recognizers = {voice: shared for voice in VOICES}
         noises = {"white": rng.normal(0, 3000, RATE * 30), "babble": bench.babble_track(folder)}
         for condition in ("clean", "white", "babble"):
             for voice in VOICES:
                 for i, command in enumerate(bench.COMMANDS):
                     clean = bench.speak(command, voice, RATE_WPM, folder / f"{voice}-{i}.wav").samples
                     samples = clean if condition == "clean" else bench.mix(clean, noises[condition], 10, rng)
-                    rows.append(measure(recognizer, understanding, Audio(samples, RATE, 1), condition, command))
+                    rows.append(measure(recognizers[voice], understanding, Audio(samples, RATE, 1), condition, command))
         for voice in VOICES:
             for i, sentence in enumerate(ROOM_TALK):
                 audio = bench.speak(sentence, voice, RATE_WPM, folder / f"talk-{voice}-{i}.wav")
-                rows.append(measure(recognizer, understanding, audio, "talk", None))
-    print(f"the cepstral mean after these commands (CMN_START in dialogue/recognition.py): {recognizer.decoder.get_cmn()}")
+                rows.append(measure(recognizers[voice], understanding, audio, "talk", None))
+    if not enrol:
+        print(f"the cepstral mean after these commands (CMN_START in dialogue/recognition.py): {shared.decoder.get_cmn()}")
     talk = [r for r in rows if r["condition"] == "talk" and r["decision"] != "repeat"]
     print(f"room talk asked about or applied with no garbage path: {len(talk)} of {len(ROOM_TALK) * len(VOICES)}")
-    for floor in np.arange(0.10, 0.32, 0.02):
+    for floor in np.arange(0.10, 0.52, 0.02):
         for sure in (0.4, 0.5, 0.6, 1.01):
             rejected = lambda r: r["fit"] is not None and r["fit"] < floor and r["confidence"] < sure  # noqa: E731
             kept = sum(not rejected(r) for r in talk) / (len(ROOM_TALK) * len(VOICES))

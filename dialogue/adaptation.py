@@ -87,7 +87,9 @@ def speakers_dir() -> Path:
 
 def speaker_names(folder: Path | None = None) -> list[str]:
     folder = folder or speakers_dir()
-    return sorted(p.name for p in folder.iterdir() if (p / "speaker.json").is_file()) if folder.is_dir() else []
+    if not folder.is_dir():
+        return []
+    return sorted(p.name for p in folder.iterdir() if not p.name.startswith(".") and (p / "speaker.json").is_file())
 
 
 def speaker_model(name: str, folder: Path | None = None) -> Path:
@@ -126,42 +128,55 @@ def adapt(recordings: Sequence[tuple[Audio, str]], out: Path) -> dict:
     with tempfile.TemporaryDirectory(prefix="btuf-enrol-") as scratch:
         work = Path(scratch)
         base = _trainable_base(work / "base")
-        counts = work / "counts"
-        counts.mkdir()
-        ids = []
-        for i, ((_, text), samples) in enumerate(zip(recordings, speech)):
-            ids.append(f"s{i:03d}")
-            samples.astype("<i2").tofile(counts / f"{ids[-1]}.raw")
-        (counts / "ids").write_text("\n".join(ids) + "\n")
-        (counts / "words").write_text("".join(f"<s> {text} </s> ({i})\n" for i, (_, text) in zip(ids, recordings)))
-        _run(work, "sphinx_fe", "-argfile", base / "feat.params", "-samprate", str(RATE), "-c", counts / "ids",
-             "-di", counts, "-do", counts, "-ei", "raw", "-eo", "mfc", "-raw", "yes")
-        if not all((counts / f"{i}.mfc").is_file() for i in ids):
-            raise AdaptationError("sphinx_fe did not make the features of every recording; nothing was changed.")
-        log = _run(work, "bw", "-hmmdir", base, "-moddeffn", base / "mdef.txt", "-ts2cbfn", ".ptm.",
-                   "-feat", "1s_c_d_dd", "-svspec", "0-12/13-25/26-38", "-cmn", "current", "-agc", "none",
-                   "-dictfn", _dictionary_path(), "-fdictfn", base / "noisedict", "-ctlfn", counts / "ids",
-                   "-lsnfn", counts / "words", "-cepdir", counts, "-cepext", "mfc", "-accumdir", counts)
-        aligned = re.search(r"overall> stats (\d+) \(-?\d+\) (\S+)", log)
-        if aligned is None or int(aligned.group(1)) == 0:
-            raise AdaptationError("None of the recordings could be aligned with its sentence; nothing was changed.")
-        new = Path(tempfile.mkdtemp(prefix=f".{out.name}-", dir=out.parent))
-        try:
-            _run(work, "map_adapt", "-moddeffn", base / "mdef.txt", "-ts2cbfn", ".ptm.", "-meanfn", base / "means",
-                 "-varfn", base / "variances", "-mixwfn", base / "mixture_weights", "-tmatfn", base / "transition_matrices",
-                 "-accumdir", counts, "-mapmeanfn", new / "means", "-mapvarfn", new / "variances",
-                 "-mapmixwfn", new / "mixture_weights", "-maptmatfn", new / "transition_matrices")
-            for name in ("mdef", "feat.params", "noisedict"):
-                shutil.copy(base / name, new / name)
-            report = {"sentences": len(recordings), "speech_seconds": round(sum(len(s) for s in speech) / RATE, 1),
-                      "frames": int(aligned.group(1)), "log_likelihood_per_frame": float(aligned.group(2))}
-            (new / "speaker.json").write_text(json.dumps(report, indent=2) + "\n")
-            if out.exists():
-                shutil.rmtree(out)
-            new.rename(out)
-        finally:
-            shutil.rmtree(new, ignore_errors=True)
+        counts, frames, log_likelihood = _count(work, base, speech, [text for _, text in recordings])
+        report = {"sentences": len(recordings), "speech_seconds": round(sum(len(s) for s in speech) / RATE, 1),
+                  "frames": frames, "log_likelihood_per_frame": log_likelihood}
+        _write_adapted(work, base, counts, out, report)
     return report
+
+
+def _count(work: Path, base: Path, speech: list[np.ndarray], texts: list[str]) -> tuple[Path, int, float]:
+    """Features of each recording (sphinx_fe), then the Baum-Welch counts of the model on them (bw)."""
+    counts = work / "counts"
+    counts.mkdir()
+    ids = [f"s{i:03d}" for i in range(len(speech))]
+    for utterance, samples in zip(ids, speech):
+        samples.astype("<i2").tofile(counts / f"{utterance}.raw")
+    (counts / "ids").write_text("\n".join(ids) + "\n")
+    (counts / "words").write_text("".join(f"<s> {text} </s> ({utterance})\n" for utterance, text in zip(ids, texts)))
+    _run(work, "sphinx_fe", "-argfile", base / "feat.params", "-samprate", str(RATE), "-c", counts / "ids",
+         "-di", counts, "-do", counts, "-ei", "raw", "-eo", "mfc", "-raw", "yes")
+    if not all((counts / f"{utterance}.mfc").is_file() for utterance in ids):
+        raise AdaptationError("sphinx_fe did not make the features of every recording; nothing was changed.")
+    log = _run(work, "bw", "-hmmdir", base, "-moddeffn", base / "mdef.txt", "-ts2cbfn", ".ptm.",
+               "-feat", "1s_c_d_dd", "-svspec", "0-12/13-25/26-38", "-cmn", "current", "-agc", "none",
+               "-dictfn", _dictionary_path(), "-fdictfn", base / "noisedict", "-ctlfn", counts / "ids",
+               "-lsnfn", counts / "words", "-cepdir", counts, "-cepext", "mfc", "-accumdir", counts)
+    aligned = re.search(r"overall> stats (\d+) \(-?\d+\) (\S+)", log)
+    if aligned is None or int(aligned.group(1)) == 0:
+        raise AdaptationError("None of the recordings could be aligned with its sentence; nothing was changed.")
+    return counts, int(aligned.group(1)), float(aligned.group(2))
+
+
+def _write_adapted(work: Path, base: Path, counts: Path, out: Path, report: dict) -> None:
+    """The MAP-adapted model (map_adapt) as a whole profile in `out`, which changes only once it is complete."""
+    new = Path(tempfile.mkdtemp(prefix=f".{out.name}-", dir=out.parent))
+    old = out.with_name(f".{out.name}-old")
+    try:
+        _run(work, "map_adapt", "-moddeffn", base / "mdef.txt", "-ts2cbfn", ".ptm.", "-meanfn", base / "means",
+             "-varfn", base / "variances", "-mixwfn", base / "mixture_weights", "-tmatfn", base / "transition_matrices",
+             "-accumdir", counts, "-mapmeanfn", new / "means", "-mapvarfn", new / "variances",
+             "-mapmixwfn", new / "mixture_weights", "-maptmatfn", new / "transition_matrices")
+        for name in ("mdef", "feat.params", "noisedict"):
+            shutil.copy(base / name, new / name)
+        (new / "speaker.json").write_text(json.dumps(report, indent=2) + "\n")
+        shutil.rmtree(old, ignore_errors=True)
+        if out.exists():
+            out.rename(old)  # kept until the new profile is in place
+        new.rename(out)
+    finally:
+        shutil.rmtree(new, ignore_errors=True)
+        shutil.rmtree(old, ignore_errors=True)
 
 
 def _speech(audio: Audio, text: str, number: int) -> np.ndarray:

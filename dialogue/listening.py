@@ -35,7 +35,7 @@ from .recognition import Hypothesis, Recognizer, Stream
 from .understanding import Understanding, Understood
 
 __all__ = ["Heard", "Listener", "listen", "decide", "APPLY", "HIGH", "CONFIRM", "DESTRUCTIVE", "EDIT_KINDS", "FIT_FLOOR",
-           "ADAPTED_FIT_FLOOR", "SURE"]
+           "ADAPTED_GAP_CEILING", "SURE"]
 
 HIGH = 0.85  # destructive commands are applied without asking only above this
 APPLY = 0.55  # other commands
@@ -47,11 +47,14 @@ SNAP = 75  # how close (rapidfuzz ratio) misheard words must be to a grammar sen
 # heard right, it turns away 1% in quiet, 10% in white noise and 35% in babble at 10 dB (0.18 let
 # 6 room sentences through, for 1%, 7% and 30%).
 FIT_FLOOR = 0.20
-# A model adapted to the speaker (`btuf enrol`) hears their phones better, room talk's too: with
-# 0.20, 38% of the room sentences were still asked about. With the tuning voices enrolled
-# (tune_speech_rejection.py --enrol), 0.36 asks about 5% of them and turns away none of the commands
-# heard right in quiet, 3.5% in white noise and 43% in babble at 10 dB (0.32: 8%, 1.8%, 35%).
-ADAPTED_FIT_FLOOR = 0.36
+# A model adapted to the speaker (`btuf enrol`) hears their phones better, room talk's too: with the
+# tuning voices enrolled (tune_speech_rejection.py --enrol), the fit alone still asked about 38% of
+# the room sentences. Its acoustic scores are the speaker's own, so how much better free phones
+# explain the sounds (`Hypothesis.gap`) tells talk from commands as well: with this ceiling beside
+# the floor, 5% are asked about, and none of the commands heard right in quiet or white noise at
+# 10 dB is turned away, 23% in babble (a fit floor of 0.36 alone: 0%, 3.5% and 43%). For the
+# bundled model the gap added nothing to the fit.
+ADAPTED_GAP_CEILING = 0.30
 SURE = 0.5
 DESTRUCTIVE = {"remove", "move", "load", "new"}
 EDIT_KINDS = {"add_action", "add_condition", "add_chain", "remove", "move", "add_alternative", "undo", "redo", "new", "load"}
@@ -74,8 +77,7 @@ class Heard:
 def decide(hypothesis: Hypothesis, understanding: Understanding, tree: Tree | None = None) -> Heard:
     if not hypothesis.text.strip():
         return Heard("", "", 0.0, "repeat")
-    floor = ADAPTED_FIT_FLOOR if hypothesis.adapted else FIT_FLOOR
-    if hypothesis.fit is not None and hypothesis.fit < floor and hypothesis.confidence < SURE:
+    if hypothesis.fit is not None and hypothesis.confidence < SURE and _sounds_like_talk(hypothesis):
         return Heard(hypothesis.text, hypothesis.text, 0.0, "repeat")  # talk in the room, not a command
     parsed = understanding.parse(hypothesis.text, tree)
     text, snapped = parsed.text or hypothesis.text, 1.0
@@ -102,6 +104,12 @@ def decide(hypothesis: Hypothesis, understanding: Understanding, tree: Tree | No
     else:
         decision = "repeat"
     return Heard(hypothesis.text, text, confidence, decision, parsed)
+
+
+def _sounds_like_talk(hypothesis: Hypothesis) -> bool:
+    if hypothesis.fit < FIT_FLOOR:
+        return True
+    return hypothesis.adapted and hypothesis.gap is not None and hypothesis.gap > ADAPTED_GAP_CEILING
 
 
 def listen(recognizer: Recognizer, understanding: Understanding, audio: Audio, tree: Tree | None = None) -> Heard:

@@ -25,6 +25,7 @@ measures what the thresholds in `dialogue.listening` do with it.
 from __future__ import annotations
 
 import json
+import math
 import os
 import tempfile
 from dataclasses import dataclass, field
@@ -56,8 +57,11 @@ class Hypothesis:
     # How well the words heard match the sounds heard with no grammar at all (0 to 1), where the
     # recogniser can tell: speech that is not a command fits the grammar's words badly.
     fit: float | None = None
-    # Heard with a model adapted to the speaker (`dialogue.adaptation`): its phones are heard better, so
-    # fits run higher, room talk's too, and `dialogue.listening` holds them to a higher floor.
+    # How much better the sounds are explained by free phones than by the words heard: the acoustic
+    # log likelihood per second the phone loop gains (near 0 when the words are what was said).
+    gap: float | None = None
+    # Heard with a model adapted to the speaker (`dialogue.adaptation`), whose scores are the
+    # speaker's own, so `dialogue.listening` also reads the gap.
     adapted: bool = False
 
 
@@ -181,13 +185,23 @@ class PocketSphinxRecognizer(_WholeRecordings):
         # out-of-grammar sentences through as edits). The lattice posterior `hyp.prob` was worse (about
         # 0.01 for everything). tests/benchmarks/bench_speech.py measures what the thresholds do with it.
         confidence, fit = min(1.0, max(0.0, float(hyp.best_score))), self._fit(hyp.hypstr)
-        return Hypothesis(hyp.hypstr, confidence, fit=fit, adapted=self.adapted)
+        return Hypothesis(hyp.hypstr, confidence, fit=fit, gap=self._gap(), adapted=self.adapted)
 
     def _fit(self, text: str) -> float:
         """1 minus the edit distance between the words' phones and the phone loop's, as a share of the longer."""
         said = [phone for word in text.split() for phone in _pronunciation(word)]
         heard = [segment.word for segment in self.phone_loop.seg() if segment.word not in NOT_PHONES]
         return 1.0 - Levenshtein.normalized_distance(said, heard) if said else 0.0
+
+    def _gap(self) -> float:
+        """The phone loop's acoustic log likelihood less the words', per second (100 frames)."""
+        words, phones = list(self.decoder.seg() or []), list(self.phone_loop.seg() or [])
+        frames = max([1] + [segment.end_frame + 1 for segment in words + phones])
+
+        def log_likelihood(segments) -> float:  # PocketSphinx gives each segment's score as a probability
+            return sum(math.log(max(segment.ascore, 1e-300)) for segment in segments if segment.start_frame >= 0)
+
+        return (log_likelihood(phones) - log_likelihood(words)) * 100 / frames
 
     def _mean_energy(self) -> float:
         return float(self.decoder.get_cmn().split(",", 1)[0])

@@ -8,7 +8,7 @@ commands heard right would be asked again. The values in listening.py were chose
 so the benchmark stays a held-out measurement; so were the cepstral mean a recogniser starts
 from (it prints where the mean settled) and the noise floor's bounds in dialogue/cleaning.py.
 With --enrol, each voice is enrolled first (`dialogue.adaptation`) and heard with its adapted
-model, for the thresholds an enrolled speaker's recogniser uses. Asserts nothing.
+model, and it also prints the gap ceiling that such a recogniser's hypotheses are held to. Asserts nothing.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ import bench_speech as bench  # noqa: E402
 
 from dialogue.audio import RATE, Audio  # noqa: E402
 from dialogue.endpoint import trim_to_speech  # noqa: E402
-from dialogue.listening import decide  # noqa: E402
+from dialogue.listening import FIT_FLOOR, SURE, decide  # noqa: E402
 from dialogue.recognition import PocketSphinxRecognizer  # noqa: E402
 from dialogue.understanding import Understanding  # noqa: E402
 from skills import load_registry  # noqa: E402
@@ -69,6 +69,8 @@ def main() -> None:
         print(f"the cepstral mean after these commands (CMN_START in dialogue/recognition.py): {shared.decoder.get_cmn()}")
     talk = [r for r in rows if r["condition"] == "talk" and r["decision"] != "repeat"]
     print(f"room talk asked about or applied with no garbage path: {len(talk)} of {len(ROOM_TALK) * len(VOICES)}")
+    if enrol:
+        ceilings(rows, talk)
     for floor in np.arange(0.10, 0.52, 0.02):
         for sure in (0.4, 0.5, 0.6, 1.01):
             rejected = lambda r: r["fit"] is not None and r["fit"] < floor and r["confidence"] < sure  # noqa: E731
@@ -78,12 +80,23 @@ def main() -> None:
                   "heard right and turned away: " + ", ".join(f"{c} {100 * v:.1f}%" for c, v in lost.items()))
 
 
+def ceilings(rows, talk) -> None:
+    """For adapted models: the gap ceiling beside the fit floor (`ADAPTED_GAP_CEILING` in listening.py)."""
+    for ceiling in np.arange(0.20, 0.42, 0.02):
+        rejected = lambda r: r["fit"] is not None and r["confidence"] < SURE and (  # noqa: E731
+            r["fit"] < FIT_FLOOR or r["gap"] > ceiling)
+        kept = sum(not rejected(r) for r in talk) / (len(ROOM_TALK) * len(VOICES))
+        lost = {c: lost_share(rows, c, rejected) for c in ("clean", "white", "babble")}
+        print(f"FIT_FLOOR {FIT_FLOOR:.2f} and a gap ceiling of {ceiling:.2f}: room talk still asked about {100 * kept:4.1f}% | "
+              "commands heard right and turned away: " + ", ".join(f"{c} {100 * v:.1f}%" for c, v in lost.items()))
+
+
 def measure(recognizer, understanding, audio, condition, command) -> dict:
     hypothesis = recognizer.recognise(trim_to_speech(audio))
     heard = decide(dataclasses.replace(hypothesis, fit=None), understanding)  # the decision without the garbage path
     exact = command is not None and heard.decision != "repeat" and heard.intents == understanding.parse(command).intents
     return {"condition": condition, "exact": exact, "decision": heard.decision, "confidence": hypothesis.confidence,
-            "fit": hypothesis.fit}
+            "fit": hypothesis.fit, "gap": hypothesis.gap}
 
 
 def lost_share(rows, condition, rejected) -> float:

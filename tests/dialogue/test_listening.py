@@ -11,7 +11,7 @@ import pytest
 from btuf import NullWorld, TreeStore
 from dialogue.audio import RATE, read_wav
 from dialogue.endpoint import FRAME, trim_to_speech
-from dialogue.listening import ADAPTED_FIT_FLOOR, APPLY, FIT_FLOOR, HIGH, SURE, Listener, decide, listen
+from dialogue.listening import ADAPTED_GAP_CEILING, APPLY, FIT_FLOOR, HIGH, SURE, Listener, decide, listen
 from dialogue.microphone import Endpointer, PushToTalk
 from dialogue.manager import DialogueManager
 from dialogue.recognition import Hypothesis
@@ -56,12 +56,14 @@ def test_words_that_fit_the_sounds_badly_are_talk_in_the_room(understanding):
     assert decide(Hypothesis("move step two to position one", unsure), understanding).decision == "confirm"  # no garbage path
 
 
-def test_an_adapted_model_is_held_to_a_higher_fit(understanding):
-    between = (FIT_FLOOR + ADAPTED_FIT_FLOOR) / 2  # a fit the bundled model's words pass and an adapted model's do not
-    said, unsure = "add lift object", SURE / 2
-    assert decide(Hypothesis(said, unsure, fit=between), understanding).decision == "confirm"
-    assert decide(Hypothesis(said, unsure, fit=between, adapted=True), understanding).decision == "repeat"
-    assert decide(Hypothesis(said, unsure, fit=ADAPTED_FIT_FLOOR * 1.5, adapted=True), understanding).decision == "confirm"
+def test_an_adapted_models_gap_also_tells_talk_from_commands(understanding):
+    said, unsure, fits = "add lift object", SURE / 2, FIT_FLOOR * 2
+    wide, narrow = ADAPTED_GAP_CEILING * 2, ADAPTED_GAP_CEILING / 2
+    assert decide(Hypothesis(said, unsure, fit=fits, gap=wide), understanding).decision == "confirm"  # the bundled model's is not read
+    assert decide(Hypothesis(said, unsure, fit=fits, gap=wide, adapted=True), understanding).decision == "repeat"
+    assert decide(Hypothesis(said, unsure, fit=fits, gap=narrow, adapted=True), understanding).decision == "confirm"
+    assert decide(Hypothesis(said, unsure, fit=FIT_FLOOR / 2, gap=narrow, adapted=True), understanding).decision == "repeat"
+    assert decide(Hypothesis(said, SURE, fit=fits, gap=wide, adapted=True), understanding).decision != "repeat"  # sure of it
 
 
 def test_words_outside_the_grammar_are_snapped_to_it(understanding):

@@ -105,7 +105,7 @@ def cmd_sentences() -> int:
 
 
 def add_enrol(commands) -> None:
-    enrol = commands.add_parser("enrol", aliases=["enroll"], help="teach the recogniser one speaker's voice",
+    enrol = commands.add_parser("enrol", help="teach the recogniser one speaker's voice",
                                 description=cmd_enrol.__doc__,
                                 epilog="Needs Debian's sphinxtrain, sphinxbase-utils and pocketsphinx packages.")
     enrol.add_argument("name", nargs="?", help="the speaker's name, given later as --speaker NAME")

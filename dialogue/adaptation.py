@@ -36,8 +36,8 @@ from btuf.store import slug
 
 from .audio import RATE, Audio
 from .cleaning import clean
-from .endpoint import trim_to_speech, speech_region
-from .recognition import RecognitionError, _in_dictionary, _pronunciation
+from .endpoint import speech_region, trim_to_speech
+from .recognition import RecognitionError, bundled_models, dictionary_path, in_dictionary, pronunciation
 
 __all__ = ["AdaptationError", "enrolment_sentences", "missing_tools", "adapt", "speakers_dir", "speaker_model",
            "speaker_names", "MIN_RECORDINGS"]
@@ -116,7 +116,7 @@ def adapt(recordings: Sequence[tuple[Audio, str]], out: Path) -> dict:
     if len(recordings) < MIN_RECORDINGS:
         raise AdaptationError(f"Enrolment needs at least {MIN_RECORDINGS} sentences read aloud; there were "
                               f"{len(recordings)}.")
-    unknown = sorted({w for _, text in recordings for w in text.split() if not _in_dictionary(w)})
+    unknown = sorted({w for _, text in recordings for w in text.split() if not in_dictionary(w)})
     if unknown:
         raise AdaptationError(f"These words have no pronunciation, so their sentences cannot be used: {', '.join(unknown)}.")
     speech = [_speech(audio, text, i) for i, (audio, text) in enumerate(recordings, 1)]
@@ -150,7 +150,7 @@ def _count(work: Path, base: Path, speech: list[np.ndarray], texts: list[str]) -
         raise AdaptationError("sphinx_fe did not make the features of every recording; nothing was changed.")
     log = _run(work, "bw", "-hmmdir", base, "-moddeffn", base / "mdef.txt", "-ts2cbfn", ".ptm.",
                "-feat", "1s_c_d_dd", "-svspec", "0-12/13-25/26-38", "-cmn", "current", "-agc", "none",
-               "-dictfn", _dictionary_path(), "-fdictfn", base / "noisedict", "-ctlfn", counts / "ids",
+               "-dictfn", dictionary_path(), "-fdictfn", base / "noisedict", "-ctlfn", counts / "ids",
                "-lsnfn", counts / "words", "-cepdir", counts, "-cepext", "mfc", "-accumdir", counts)
     aligned = re.search(r"overall> stats (\d+) \(-?\d+\) (\S+)", log)
     if aligned is None or int(aligned.group(1)) == 0:
@@ -184,7 +184,7 @@ def _speech(audio: Audio, text: str, number: int) -> np.ndarray:
     if speech_region(audio.samples) is None:
         raise AdaptationError(f"Recording {number} ('{text}') has no speech in it; nothing was changed.")
     samples = clean(trim_to_speech(audio).samples)
-    phones = sum(len(_pronunciation(w)) for w in text.split())
+    phones = sum(len(pronunciation(w)) for w in text.split())
     seconds = len(samples) / RATE
     shortest, longest = (phones * s for s in SECONDS_PER_PHONE)
     if not shortest <= seconds <= longest + 1.0:
@@ -208,19 +208,9 @@ def _run(work: Path, tool: str, *arguments) -> str:
     return log
 
 
-def _model_path() -> Path:
-    from pocketsphinx import get_model_path
-
-    return Path(get_model_path()) / "en-us"
-
-
-def _dictionary_path() -> Path:
-    return _model_path() / "cmudict-en-us.dict"
-
-
 def _trainable_base(folder: Path) -> Path:
     """The bundled model with what sphinxtrain needs and PocketSphinx ships packed: a text mdef, float mixture weights."""
-    shutil.copytree(_model_path() / "en-us", folder)
+    shutil.copytree(bundled_models() / "en-us", folder)
     _run(folder.parent, "pocketsphinx_mdef_convert", "-text", folder / "mdef", folder / "mdef.txt")
     _write_s3_3d(folder / "mixture_weights", _read_sendump(folder / "sendump"))
     return folder

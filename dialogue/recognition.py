@@ -42,7 +42,7 @@ from .cleaning import SpeechCleaner
 from .grammar import Grammar
 
 __all__ = ["Hypothesis", "Stream", "Recognizer", "RecognitionError", "PocketSphinxRecognizer", "VoskRecognizer", "vosk_model_dir",
-           "make_recognizer"]
+           "make_recognizer", "bundled_models", "dictionary_path", "in_dictionary", "pronunciation"]
 
 
 class RecognitionError(BTUFError):
@@ -136,16 +136,14 @@ class PocketSphinxRecognizer(_WholeRecordings):
             from pocketsphinx import Decoder
         except ImportError:
             raise RecognitionError("PocketSphinx is not installed (pip install pocketsphinx).") from None
-        self.unknown_words = sorted(w for w in grammar.words() if not _in_dictionary(w))
+        self.unknown_words = sorted(w for w in grammar.words() if not in_dictionary(w))
         jsgf = grammar.to_jsgf(leave_out=SPEECH_LEAVE_OUT)
         for word in self.unknown_words:  # the decoder refuses a grammar with words it cannot say
             jsgf = _without_word(jsgf, word)
         with tempfile.NamedTemporaryFile("w", suffix=".gram", delete=False) as handle:
             handle.write(jsgf)
-        from pocketsphinx import get_model_path
-
-        models = Path(get_model_path()) / "en-us"
-        acoustic = {"hmm": str(model), "dict": str(models / "cmudict-en-us.dict")} if model is not None else {}
+        models = bundled_models()
+        acoustic = {"hmm": str(model), "dict": str(dictionary_path())} if model is not None else {}
         try:
             # No lattice best-path pass at the end of an utterance: it costs seconds on long commands
             # and the FSG search's own best path is what we use.
@@ -189,7 +187,7 @@ class PocketSphinxRecognizer(_WholeRecordings):
 
     def _fit(self, text: str) -> float:
         """1 minus the edit distance between the words' phones and the phone loop's, as a share of the longer."""
-        said = [phone for word in text.split() for phone in _pronunciation(word)]
+        said = [phone for word in text.split() for phone in pronunciation(word)]
         heard = [segment.word for segment in self.phone_loop.seg() if segment.word not in NOT_PHONES]
         return 1.0 - Levenshtein.normalized_distance(said, heard) if said else 0.0
 
@@ -359,9 +357,7 @@ def _dictionary() -> dict[str, list[str]]:
     """PocketSphinx's pronouncing dictionary: each word's first pronunciation."""
     global _DICTIONARY
     if _DICTIONARY is None:
-        from pocketsphinx import get_model_path
-
-        path = Path(get_model_path()) / "en-us" / "cmudict-en-us.dict"
+        path = dictionary_path()
         _DICTIONARY = {}
         with open(path, encoding="utf-8", errors="replace") as handle:
             for line in handle:
@@ -370,11 +366,22 @@ def _dictionary() -> dict[str, list[str]]:
     return _DICTIONARY
 
 
-def _in_dictionary(word: str) -> bool:
+def bundled_models() -> Path:
+    """Where PocketSphinx's wheel keeps its US English model (en-us/), dictionary and phone model."""
+    from pocketsphinx import get_model_path
+
+    return Path(get_model_path()) / "en-us"
+
+
+def dictionary_path() -> Path:
+    return bundled_models() / "cmudict-en-us.dict"
+
+
+def in_dictionary(word: str) -> bool:
     return word in _dictionary()
 
 
-def _pronunciation(word: str) -> list[str]:
+def pronunciation(word: str) -> list[str]:
     return _dictionary().get(word, [])
 
 

@@ -14,11 +14,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dialogue.adaptation import (MIN_RECORDINGS, AdaptationError, _read_sendump, _write_s3_3d, _model_path, adapt,
+from dialogue.adaptation import (MIN_RECORDINGS, AdaptationError, _read_sendump, _write_s3_3d, adapt,
                                  enrolment_sentences, missing_tools, speaker_model, speaker_names)
 from dialogue.audio import RATE, Audio, read_wav
 from dialogue.listening import listen
-from dialogue.recognition import PocketSphinxRecognizer, RecognitionError, _in_dictionary
+from dialogue.recognition import PocketSphinxRecognizer, RecognitionError, bundled_models, in_dictionary
 from dialogue.understanding import Understanding
 
 needs_espeak = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng makes the test audio; it is not installed")
@@ -50,13 +50,13 @@ def profile(tmp_path_factory):
 def test_the_sentences_can_be_said_and_none_is_a_command(understanding):
     sentences = enrolment_sentences()
     assert len(sentences) >= MIN_RECORDINGS
-    assert [w for s in sentences for w in s.split() if not _in_dictionary(w)] == []
+    assert [w for s in sentences for w in s.split() if not in_dictionary(w)] == []
     # None is a sentence the recogniser listens for ("open the window ..." would be typed as a tree's name).
     assert set(sentences).isdisjoint(understanding.sentences)
 
 
 def test_packed_mixture_weights_are_read_as_probabilities(tmp_path):
-    weights = _read_sendump(_model_path() / "en-us" / "sendump")
+    weights = _read_sendump(bundled_models() / "en-us" / "sendump")
     assert weights.shape == (5126, 3, 128)  # senones, feature streams, Gaussians of the PTM model
     assert np.all(weights > 0)
     np.testing.assert_allclose(weights.sum(axis=2), 1.0, rtol=1e-5)
@@ -97,7 +97,7 @@ def test_a_profile_is_a_whole_model_with_what_was_measured(profile):
     assert json.loads((out / "speaker.json").read_text()) == report
     assert report["sentences"] == len(enrolment_sentences())
     assert report["frames"] > 100 * report["speech_seconds"] * 0.9  # nearly every 10 ms frame was aligned
-    bundled = np.fromfile(_model_path() / "en-us" / "means", np.uint8)
+    bundled = np.fromfile(bundled_models() / "en-us" / "means", np.uint8)
     assert not np.array_equal(np.fromfile(out / "means", np.uint8), bundled)  # the model did move
     assert not list(out.parent.glob(".mum-*"))  # no half-written folder left beside it
 

@@ -12,7 +12,8 @@ stay where they were. The result is a speaker profile: a model folder that
 
 The recordings are trimmed and cleaned exactly as the recogniser trims and
 cleans what it hears (`dialogue.cleaning`), so the model learns the speech it
-will be given. The tools come from Debian's sphinxtrain, sphinxbase-utils
+will be given; each is learned a second time with the speaker's own other
+sentences talking over it, for rooms where people talk. The tools come from Debian's sphinxtrain, sphinxbase-utils
 (`sphinx_fe`) and pocketsphinx (`pocketsphinx_mdef_convert`) packages; they are
 needed to enrol, not to listen. tests/benchmarks/bench_speech.py --enrol
 measures what a profile does.
@@ -45,6 +46,10 @@ __all__ = ["AdaptationError", "enrolment_sentences", "missing_tools", "adapt", "
 MIN_RECORDINGS = 10  # fewer sentences than this move the model too little, or the wrong way
 # A recording this much shorter or longer per sound than speech can be is not its sentence.
 SECONDS_PER_PHONE = (0.03, 0.4)
+# Which of the speaker's other sentences talk over each one (`_talked_over`), and how loud the
+# sentence is above them, in dB, in turn.
+OVERLAP_OTHERS = (3, 7, 11)
+OVERLAP_SNRS = (20, 10, 15)
 PROFILE_FILES = ("mdef", "means", "variances", "mixture_weights", "transition_matrices", "feat.params", "noisedict")
 # Debian package of each tool; bw and map_adapt live in sphinxtrain's own folder, not on PATH.
 TOOLS = {"sphinx_fe": "sphinxbase-utils", "pocketsphinx_mdef_convert": "pocketsphinx", "bw": "sphinxtrain",
@@ -120,6 +125,7 @@ def adapt(recordings: Sequence[tuple[Audio, str]], out: Path) -> dict:
     if unknown:
         raise AdaptationError(f"These words have no pronunciation, so their sentences cannot be used: {', '.join(unknown)}.")
     speech = [_speech(audio, text, i) for i, (audio, text) in enumerate(recordings, 1)]
+    texts = [text for _, text in recordings]
     missing = missing_tools()
     if missing:
         raise AdaptationError(f"Enrolment needs sphinxtrain's tools: sudo apt-get install -y {' '.join(missing)}")
@@ -128,11 +134,36 @@ def adapt(recordings: Sequence[tuple[Audio, str]], out: Path) -> dict:
     with tempfile.TemporaryDirectory(prefix="btuf-enrol-") as scratch:
         work = Path(scratch)
         base = _trainable_base(work / "base")
-        counts, frames, log_likelihood = _count(work, base, speech, [text for _, text in recordings])
+        talked_over = _talked_over([trim_to_speech(audio).samples for audio, _ in recordings])
+        counts, frames, log_likelihood = _count(work, base, speech + talked_over, texts + texts)
         report = {"sentences": len(recordings), "speech_seconds": round(sum(len(s) for s in speech) / RATE, 1),
-                  "frames": frames, "log_likelihood_per_frame": log_likelihood}
+                  "talked_over": len(talked_over), "frames": frames, "log_likelihood_per_frame": log_likelihood}
         _write_adapted(work, base, counts, out, report)
     return report
+
+
+def _talked_over(voices: list[np.ndarray]) -> list[np.ndarray]:
+    """Each recording again with three of the speaker's other sentences spoken over it, cleaned as heard.
+
+    The model then also learns the voice as it comes through the cleaner in a room where people
+    talk. On the tuning voices (tests/benchmarks/tune_speech_rejection.py's) this took the commands
+    heard right in babble at 10 dB from 65% and 60% to 76% and 74%, with quiet and white noise unchanged.
+    """
+    out = []
+    for i, voice in enumerate(voices):
+        others = [voices[(i + k) % len(voices)].astype(float) for k in OVERLAP_OTHERS]
+        talk = np.zeros(max(len(o) for o in others) + RATE)
+        for j, other in enumerate(others):  # each starts a third of a second after the one before
+            start = (j * RATE // 3) % (len(talk) - len(other))
+            talk[start:start + len(other)] += other
+        pad = RATE // 4  # the talk is heard before and after the sentence too, as the cleaner needs
+        signal = np.concatenate([np.zeros(pad), voice.astype(float), np.zeros(pad)])
+        noise = np.resize(talk, len(signal))
+        snr = OVERLAP_SNRS[i % len(OVERLAP_SNRS)]
+        noise *= np.sqrt(np.mean(voice.astype(float) ** 2) / 10 ** (snr / 10) / max(np.mean(noise ** 2), 1e-9))
+        mixed = np.clip(np.round(signal + noise), -32768, 32767).astype(np.int16)
+        out.append(clean(trim_to_speech(Audio(mixed, RATE, 1)).samples))
+    return out
 
 
 def _count(work: Path, base: Path, speech: list[np.ndarray], texts: list[str]) -> tuple[Path, int, float]:

@@ -35,7 +35,7 @@ from .recognition import Hypothesis, Recognizer, Stream
 from .understanding import Understanding, Understood
 
 __all__ = ["Heard", "Listener", "listen", "decide", "APPLY", "HIGH", "CONFIRM", "DESTRUCTIVE", "EDIT_KINDS", "FIT_FLOOR",
-           "ADAPTED_GAP_CEILING", "SURE"]
+           "ADAPTED_GAP_CEILING", "SURE", "ADAPTED_SURE"]
 
 HIGH = 0.85  # destructive commands are applied without asking only above this
 APPLY = 0.55  # other commands
@@ -47,15 +47,16 @@ SNAP = 75  # how close (rapidfuzz ratio) misheard words must be to a grammar sen
 # heard right, it turns away 1% in quiet, 10% in white noise and 35% in babble at 10 dB (0.18 let
 # 6 room sentences through, for 1%, 7% and 30%).
 FIT_FLOOR = 0.20
-# A model adapted to the speaker (`btuf enrol`) hears their phones better, room talk's too: with the
-# tuning voices enrolled (tune_speech_rejection.py --enrol), the fit alone still asked about 38% of
-# the room sentences. Its acoustic scores are the speaker's own, so how much better free phones
-# explain the sounds (`Hypothesis.gap`) tells talk from commands as well: with this ceiling beside
-# the floor, 5% are asked about, and none of the commands heard right in quiet or white noise at
-# 10 dB is turned away, 23% in babble (a fit floor of 0.36 alone: 0%, 3.5% and 43%). For the
-# bundled model the gap added nothing to the fit.
-ADAPTED_GAP_CEILING = 0.30
 SURE = 0.5
+# A model adapted to the speaker (`btuf enrol`) hears their phones better, room talk's too: with the
+# tuning voices enrolled (tune_speech_rejection.py --enrol), the fit alone still asked about 32% of
+# the room sentences. Its acoustic scores are the speaker's own, so how much better free phones
+# explain the sounds (`Hypothesis.gap`) tells talk from commands as well. With this ceiling beside
+# the floor, and read up to a confidence of ADAPTED_SURE, 3% of them are asked about, and of the
+# commands heard right none is turned away in quiet, 1% in white noise and 10% in babble at 10 dB
+# (a ceiling of 0.34: 5%, 1% and 9%). For the bundled model the gap added nothing to the fit.
+ADAPTED_GAP_CEILING = 0.32
+ADAPTED_SURE = 0.6
 DESTRUCTIVE = {"remove", "move", "load", "new"}
 EDIT_KINDS = {"add_action", "add_condition", "add_chain", "remove", "move", "add_alternative", "undo", "redo", "new", "load"}
 ANSWERS = {"yes", "no"}
@@ -77,7 +78,8 @@ class Heard:
 def decide(hypothesis: Hypothesis, understanding: Understanding, tree: Tree | None = None) -> Heard:
     if not hypothesis.text.strip():
         return Heard("", "", 0.0, "repeat")
-    if hypothesis.fit is not None and hypothesis.confidence < SURE and _sounds_like_talk(hypothesis):
+    sure = ADAPTED_SURE if hypothesis.adapted else SURE
+    if hypothesis.fit is not None and hypothesis.confidence < sure and _sounds_like_talk(hypothesis):
         return Heard(hypothesis.text, hypothesis.text, 0.0, "repeat")  # talk in the room, not a command
     parsed = understanding.parse(hypothesis.text, tree)
     text, snapped = parsed.text or hypothesis.text, 1.0

@@ -25,7 +25,7 @@ import bench_speech as bench  # noqa: E402
 
 from dialogue.audio import RATE, Audio  # noqa: E402
 from dialogue.endpoint import trim_to_speech  # noqa: E402
-from dialogue.listening import FIT_FLOOR, SURE, decide  # noqa: E402
+from dialogue.listening import ADAPTED_SURE, FIT_FLOOR, decide  # noqa: E402
 from dialogue.recognition import PocketSphinxRecognizer  # noqa: E402
 from dialogue.understanding import Understanding  # noqa: E402
 from skills import load_registry  # noqa: E402
@@ -81,13 +81,14 @@ def main() -> None:
 
 
 def ceilings(rows, talk) -> None:
-    """For adapted models: the gap ceiling beside the fit floor (`ADAPTED_GAP_CEILING` in listening.py)."""
+    """For adapted models: the gap ceiling beside the fit floor (`ADAPTED_GAP_CEILING` in listening.py), read below
+    a confidence of ADAPTED_SURE."""
     for ceiling in np.arange(0.20, 0.42, 0.02):
-        rejected = lambda r: r["fit"] is not None and r["confidence"] < SURE and (  # noqa: E731
+        rejected = lambda r: r["fit"] is not None and r["confidence"] < ADAPTED_SURE and (  # noqa: E731
             r["fit"] < FIT_FLOOR or r["gap"] > ceiling)
         kept = sum(not rejected(r) for r in talk) / (len(ROOM_TALK) * len(VOICES))
         lost = {c: lost_share(rows, c, rejected) for c in ("clean", "white", "babble")}
-        print(f"FIT_FLOOR {FIT_FLOOR:.2f} and a gap ceiling of {ceiling:.2f}: room talk still asked about {100 * kept:4.1f}% | "
+        print(f"FIT_FLOOR {FIT_FLOOR:.2f} and a gap ceiling of {ceiling:.2f} below {ADAPTED_SURE}: room talk still asked about {100 * kept:4.1f}% | "
               "commands heard right and turned away: " + ", ".join(f"{c} {100 * v:.1f}%" for c, v in lost.items()))
 
 

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dialogue.adaptation import (MIN_RECORDINGS, AdaptationError, _read_sendump, _write_s3_3d, adapt,
+from dialogue.adaptation import (MIN_RECORDINGS, AdaptationError, _read_sendump, _talked_over, _write_s3_3d, adapt,
                                  enrolment_sentences, missing_tools, speaker_model, speaker_names)
 from dialogue.audio import RATE, Audio, read_wav
 from dialogue.listening import listen
@@ -69,6 +69,16 @@ def test_packed_mixture_weights_are_read_as_probabilities(tmp_path):
     np.testing.assert_array_equal(np.frombuffer(data, "<f4", offset=header_end + 20).reshape(2, 3, 128), weights[:2])
 
 
+def test_each_sentence_is_also_learned_talked_over():
+    rng = np.random.default_rng(0)
+    tone = np.sin(np.arange(2 * RATE) * 2 * np.pi * 220 / RATE)
+    voices = [(3000 * tone * rng.uniform(0.5, 1.5) + rng.normal(0, 30, 2 * RATE)).astype(np.int16) for _ in range(12)]
+    over = _talked_over(voices)
+    assert len(over) == len(voices)
+    assert not any(np.array_equal(a[:len(b)], b) for a, b in zip(over, voices))  # something was said over each
+    assert all(np.array_equal(a, b) for a, b in zip(over, _talked_over(voices)))  # the same recordings, the same model
+
+
 def test_too_few_sentences_are_refused(tmp_path):
     silence = Audio(np.zeros(RATE, np.int16), RATE, 1)
     with pytest.raises(AdaptationError, match=f"at least {MIN_RECORDINGS} sentences"):
@@ -96,7 +106,8 @@ def test_a_profile_is_a_whole_model_with_what_was_measured(profile):
     assert {p.name for p in out.iterdir()} >= {"means", "variances", "mixture_weights", "mdef", "speaker.json"}
     assert json.loads((out / "speaker.json").read_text()) == report
     assert report["sentences"] == len(enrolment_sentences())
-    assert report["frames"] > 100 * report["speech_seconds"] * 0.9  # nearly every 10 ms frame was aligned
+    assert report["talked_over"] == report["sentences"]  # each also learned with the speaker's other sentences over it
+    assert report["frames"] > 2 * 100 * report["speech_seconds"] * 0.9  # nearly every 10 ms frame of both was aligned
     bundled = np.fromfile(bundled_models() / "en-us" / "means", np.uint8)
     assert not np.array_equal(np.fromfile(out / "means", np.uint8), bundled)  # the model did move
     assert not list(out.parent.glob(".mum-*"))  # no half-written folder left beside it

@@ -11,7 +11,7 @@ import pytest
 from btuf import NullWorld, TreeStore
 from dialogue.audio import RATE, read_wav
 from dialogue.endpoint import FRAME, trim_to_speech
-from dialogue.listening import ADAPTED_GAP_CEILING, APPLY, FIT_FLOOR, HIGH, SURE, Listener, decide, listen
+from dialogue.listening import ADAPTED_GAP_CEILING, ADAPTED_SURE, APPLY, FIT_FLOOR, HIGH, SURE, Listener, decide, listen
 from dialogue.microphone import Endpointer, PushToTalk
 from dialogue.manager import DialogueManager
 from dialogue.recognition import Hypothesis
@@ -63,7 +63,8 @@ def test_an_adapted_models_gap_also_tells_talk_from_commands(understanding):
     assert decide(Hypothesis(said, unsure, fit=fits, gap=wide, adapted=True), understanding).decision == "repeat"
     assert decide(Hypothesis(said, unsure, fit=fits, gap=narrow, adapted=True), understanding).decision == "confirm"
     assert decide(Hypothesis(said, unsure, fit=FIT_FLOOR / 2, gap=narrow, adapted=True), understanding).decision == "repeat"
-    assert decide(Hypothesis(said, SURE, fit=fits, gap=wide, adapted=True), understanding).decision != "repeat"  # sure of it
+    assert decide(Hypothesis(said, SURE, fit=fits, gap=wide, adapted=True), understanding).decision == "repeat"  # not sure enough
+    assert decide(Hypothesis(said, ADAPTED_SURE, fit=fits, gap=wide, adapted=True), understanding).decision != "repeat"
 
 
 def test_words_outside_the_grammar_are_snapped_to_it(understanding):

@@ -151,7 +151,8 @@ def _talked_over(voices: list[np.ndarray]) -> list[np.ndarray]:
     """
     out = []
     for i, voice in enumerate(voices):
-        others = [voices[(i + k) % len(voices)].astype(float) for k in OVERLAP_OTHERS]
+        picked = dict.fromkeys((i + k) % len(voices) for k in OVERLAP_OTHERS)  # in order, each once
+        others = [voices[j].astype(float) for j in picked if j != i]  # never the sentence itself
         talk = np.zeros(max(len(o) for o in others) + RATE)
         for j, other in enumerate(others):  # each starts a third of a second after the one before
             start = (j * RATE // 3) % (len(talk) - len(other))

@@ -33,7 +33,7 @@ from typing import Sequence
 
 import numpy as np
 
-from btuf.store import slug
+from btuf.store import default_store_dir, slug
 
 from .audio import RATE, Audio
 from .cleaning import clean
@@ -85,9 +85,8 @@ def missing_tools() -> list[str]:
 
 
 def speakers_dir() -> Path:
-    """Where speaker profiles live: $XDG_DATA_HOME/btuf/speakers (~/.local/share/btuf/speakers)."""
-    base = os.environ.get("XDG_DATA_HOME") or str(Path.home() / ".local" / "share")
-    return Path(base) / "btuf" / "speakers"
+    """Where speaker profiles live: beside the saved trees, $XDG_DATA_HOME/btuf/speakers (~/.local/share/btuf/speakers)."""
+    return default_store_dir().parent / "speakers"
 
 
 def speaker_names(folder: Path | None = None) -> list[str]:
@@ -124,7 +123,8 @@ def adapt(recordings: Sequence[tuple[Audio, str]], out: Path) -> dict:
     unknown = sorted({w for _, text in recordings for w in text.split() if not in_dictionary(w)})
     if unknown:
         raise AdaptationError(f"These words have no pronunciation, so their sentences cannot be used: {', '.join(unknown)}.")
-    speech = [_speech(audio, text, i) for i, (audio, text) in enumerate(recordings, 1)]
+    voices = [_voice(audio, text, i) for i, (audio, text) in enumerate(recordings, 1)]
+    speech = [clean(voice) for voice in voices]
     texts = [text for _, text in recordings]
     missing = missing_tools()
     if missing:
@@ -134,7 +134,7 @@ def adapt(recordings: Sequence[tuple[Audio, str]], out: Path) -> dict:
     with tempfile.TemporaryDirectory(prefix="btuf-enrol-") as scratch:
         work = Path(scratch)
         base = _trainable_base(work / "base")
-        talked_over = _talked_over([trim_to_speech(audio).samples for audio, _ in recordings])
+        talked_over = _talked_over(voices)
         counts, frames, log_likelihood = _count(work, base, speech + talked_over, texts + texts)
         report = {"sentences": len(recordings), "speech_seconds": round(sum(len(s) for s in speech) / RATE, 1),
                   "talked_over": len(talked_over), "frames": frames, "log_likelihood_per_frame": log_likelihood}
@@ -211,11 +211,12 @@ def _write_adapted(work: Path, base: Path, counts: Path, out: Path, report: dict
         shutil.rmtree(old, ignore_errors=True)
 
 
-def _speech(audio: Audio, text: str, number: int) -> np.ndarray:
-    """A recording trimmed and cleaned as the recogniser would hear it, checked to be its sentence's length."""
-    if speech_region(audio.samples) is None:
+def _voice(audio: Audio, text: str, number: int) -> np.ndarray:
+    """A recording trimmed to its speech, as the recogniser would hear it, checked to be its sentence's length."""
+    region = speech_region(audio.samples)
+    if region is None:
         raise AdaptationError(f"Recording {number} ('{text}') has no speech in it; nothing was changed.")
-    samples = clean(trim_to_speech(audio).samples)
+    samples = audio.samples[region[0]:region[1]]
     phones = sum(len(pronunciation(w)) for w in text.split())
     seconds = len(samples) / RATE
     shortest, longest = (phones * s for s in SECONDS_PER_PHONE)

@@ -37,7 +37,7 @@ from rapidfuzz.distance import Levenshtein
 
 from btuf import BTUFError
 
-from .audio import Audio
+from .audio import RATE, Audio
 from .cleaning import SpeechCleaner
 from .grammar import Grammar
 
@@ -323,7 +323,7 @@ class VoskStream(_Blocks):
     """One utterance being decoded by Vosk while it is spoken, in blocks of 100 ms."""
 
     def __init__(self, recognizer: VoskRecognizer, on_partial=None) -> None:
-        self.kaldi = recognizer._vosk.KaldiRecognizer(recognizer.model, 16000, recognizer.grammar)
+        self.kaldi = recognizer._vosk.KaldiRecognizer(recognizer.model, RATE, recognizer.grammar)
         self.kaldi.SetWords(True)
         self.on_partial = on_partial
         self._pieces: list[dict] = []

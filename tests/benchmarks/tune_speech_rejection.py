@@ -73,23 +73,24 @@ def main() -> None:
         ceilings(rows, talk)
     for floor in np.arange(0.10, 0.52, 0.02):
         for sure in (0.4, 0.5, 0.6, 1.01):
-            rejected = lambda r: r["fit"] is not None and r["fit"] < floor and r["confidence"] < sure  # noqa: E731
-            kept = sum(not rejected(r) for r in talk) / (len(ROOM_TALK) * len(VOICES))
-            lost = {c: lost_share(rows, c, rejected) for c in ("clean", "white", "babble")}
-            print(f"FIT_FLOOR {floor:.2f} SURE {sure:.2f}: room talk still asked about {100 * kept:4.1f}% | commands "
-                  "heard right and turned away: " + ", ".join(f"{c} {100 * v:.1f}%" for c, v in lost.items()))
+            report(f"FIT_FLOOR {floor:.2f} SURE {sure:.2f}", rows, talk,
+                   lambda r: r["fit"] is not None and r["fit"] < floor and r["confidence"] < sure)
 
 
 def ceilings(rows, talk) -> None:
     """For adapted models: the gap ceiling beside the fit floor (`ADAPTED_GAP_CEILING` in listening.py), read below
     a confidence of ADAPTED_SURE."""
     for ceiling in np.arange(0.20, 0.42, 0.02):
-        rejected = lambda r: r["fit"] is not None and r["confidence"] < ADAPTED_SURE and (  # noqa: E731
-            r["fit"] < FIT_FLOOR or r["gap"] > ceiling)
-        kept = sum(not rejected(r) for r in talk) / (len(ROOM_TALK) * len(VOICES))
-        lost = {c: lost_share(rows, c, rejected) for c in ("clean", "white", "babble")}
-        print(f"FIT_FLOOR {FIT_FLOOR:.2f} and a gap ceiling of {ceiling:.2f} below {ADAPTED_SURE}: room talk still asked about {100 * kept:4.1f}% | "
-              "commands heard right and turned away: " + ", ".join(f"{c} {100 * v:.1f}%" for c, v in lost.items()))
+        report(f"FIT_FLOOR {FIT_FLOOR:.2f} and a gap ceiling of {ceiling:.2f} below {ADAPTED_SURE}", rows, talk,
+               lambda r: r["fit"] is not None and r["confidence"] < ADAPTED_SURE and (r["fit"] < FIT_FLOOR or r["gap"] > ceiling))
+
+
+def report(label: str, rows, talk, rejected) -> None:
+    """One line: how much room talk a rule still lets be asked about, and how many commands heard right it turns away."""
+    kept = sum(not rejected(r) for r in talk) / (len(ROOM_TALK) * len(VOICES))
+    lost = {c: lost_share(rows, c, rejected) for c in ("clean", "white", "babble")}
+    print(f"{label}: room talk still asked about {100 * kept:4.1f}% | commands heard right and turned away: "
+          + ", ".join(f"{c} {100 * v:.1f}%" for c, v in lost.items()))
 
 
 def measure(recognizer, understanding, audio, condition, command) -> dict:

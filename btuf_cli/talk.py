@@ -132,6 +132,9 @@ def run_transcript(path: str | Path, *, scenario: str, seed: int, store: TreeSto
 
 def cmd_replay(args: argparse.Namespace) -> int:
     """Replay a transcript through the dialogue manager, as 'btuf chat' would run it."""
+    from dialogue.recognition import speaker_model_for
+
+    speaker_model_for(args.asr, args.speaker)  # said now, not at the transcript's first audio line
     registry = _registry()
     store = TreeStore(args.store) if args.store else TreeStore()
     start = files.load(args.tree, registry) if args.tree else None
@@ -231,6 +234,10 @@ def _converse(args: argparse.Namespace, voice: bool) -> int:
     from dialogue.speaker import Speaker
     from dialogue.transcript import InputFeed, means_stop
 
+    if voice:
+        from dialogue.recognition import speaker_model_for
+
+        speaker_model_for(args.asr, args.speaker)  # a wrong name is said now, not when a microphone opens
     registry = _registry()
     store = TreeStore(args.store) if args.store else TreeStore()
     session = _data_dir() / "sessions" / args.session

@@ -42,7 +42,7 @@ from .cleaning import SpeechCleaner
 from .grammar import Grammar
 
 __all__ = ["Hypothesis", "Stream", "Recognizer", "RecognitionError", "PocketSphinxRecognizer", "VoskRecognizer", "vosk_model_dir",
-           "make_recognizer", "bundled_models", "dictionary_path", "in_dictionary", "pronunciation"]
+           "make_recognizer", "speaker_model_for", "bundled_models", "dictionary_path", "in_dictionary", "pronunciation"]
 
 
 class RecognitionError(BTUFError):
@@ -398,19 +398,29 @@ def _without_word(jsgf: str, word: str) -> str:
     return "\n".join(lines) + "\n"
 
 
+def speaker_model_for(asr: str, speaker: str | None) -> Path | None:
+    """The adapted model folder of the enrolled `speaker` (`btuf enrol`), checked to be usable by `asr`; None for none.
+
+    Callers that build their recogniser late (a microphone that opens later, a transcript's first
+    audio line) call this first, so a wrong name is said at once.
+    """
+    if speaker is None:
+        return None
+    if asr != "pocketsphinx":
+        raise RecognitionError("Speaker profiles adapt PocketSphinx's model; Vosk cannot use them.")
+    from .adaptation import speaker_model
+
+    return speaker_model(speaker)
+
+
 def make_recognizer(asr: str, understanding, vosk_model: str | None = None, speaker: str | None = None) -> Recognizer:
     """The recogniser a command line asked for: "pocketsphinx" (built in) or "vosk" (needs a model).
 
     `speaker` names an enrolled speaker (`btuf enrol`), whose adapted model PocketSphinx uses.
     """
-    if speaker is not None and asr != "pocketsphinx":
-        raise RecognitionError("Speaker profiles adapt PocketSphinx's model; Vosk cannot use them.")
+    model = speaker_model_for(asr, speaker)
     if asr == "pocketsphinx":
-        if speaker is None:
-            return PocketSphinxRecognizer(understanding.grammar)
-        from .adaptation import speaker_model
-
-        return PocketSphinxRecognizer(understanding.grammar, speaker_model(speaker))
+        return PocketSphinxRecognizer(understanding.grammar, model)
     if asr == "vosk":
         return VoskRecognizer(vosk_model_dir(vosk_model), understanding.grammar.sentences())
     raise RecognitionError(f"There is no recogniser called '{asr}'; choose pocketsphinx or vosk.")

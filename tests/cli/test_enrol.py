@@ -16,6 +16,7 @@ from dialogue.audio import RATE, read_wav
 from .test_check import btuf
 
 AUDIO = Path(__file__).resolve().parents[1] / "dialogue" / "audio"
+TRANSCRIPTS = Path(__file__).resolve().parents[1] / "transcripts"
 can_enrol = pytest.mark.skipif(shutil.which("espeak-ng") is None or bool(missing_tools()),
                                reason="enrolling needs espeak-ng (for the voice) and sphinxtrain's tools")
 
@@ -46,6 +47,14 @@ def test_an_unknown_speaker_is_said_plainly():
     assert "There is no speaker called 'dad'" in result.stderr and "btuf enrol dad" in result.stderr
     vosk = btuf("transcribe", AUDIO / "run_it.wav", "--asr", "vosk", "--speaker", "dad", "--json")
     assert vosk.returncode == 1 and "Vosk cannot use them" in vosk.stderr
+
+
+@pytest.mark.parametrize("command", [["voice", "--quiet"], ["replay", TRANSCRIPTS / "phase1.txt", "--json"]])
+def test_an_unknown_speaker_is_said_before_anything_starts(command, tmp_path):
+    # voice builds its recogniser only once a microphone opens, replay at the first audio line
+    result = btuf(*command, "--speaker", "dad", "--store", tmp_path / "trees")
+    assert result.returncode == 1 and "There is no speaker called 'dad'" in result.stderr
+    assert "Traceback" not in result.stderr and result.stdout == ""
 
 
 @can_enrol

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import signal
 import subprocess
 import time
@@ -14,6 +13,7 @@ import pytest
 
 from btuf import files
 
+from ..espeak import needs_espeak, speak
 from .test_check import BTUF, btuf
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -124,11 +124,10 @@ def test_no_arguments_lists_the_dialogue_commands():
         assert command in result.stdout
 
 
+@needs_espeak
 def test_transcribe_prints_one_json_line_per_file(tmp_path):
-    if shutil.which("espeak-ng") is None:
-        pytest.skip("espeak-ng makes the test audio")
     wav = tmp_path / "undo.wav"
-    subprocess.run(["espeak-ng", "-v", "en-us", "-w", str(wav), "undo"], check=True)
+    speak("undo", wav)
     bad = tmp_path / "bad.wav"
     bad.write_text("not audio")
     result = btuf("transcribe", wav, bad, "--json")

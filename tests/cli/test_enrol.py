@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +12,7 @@ import pytest
 from dialogue.adaptation import enrolment_sentences, missing_tools
 from dialogue.audio import RATE, read_wav
 
+from ..espeak import needs_espeak, speak
 from .test_check import btuf
 
 AUDIO = Path(__file__).resolve().parents[1] / "dialogue" / "audio"
@@ -86,7 +86,7 @@ class RoomMicrophone:
             yield stream[start:start + FRAME]
 
 
-@pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng makes the test audio; it is not installed")
+@needs_espeak
 def test_enrolling_from_the_microphone_takes_one_utterance_per_sentence(tmp_path, monkeypatch, capsys):
     import dialogue.microphone
     from btuf_cli.enrol import _from_microphone
@@ -95,7 +95,7 @@ def test_enrolling_from_the_microphone_takes_one_utterance_per_sentence(tmp_path
     spoken = []
     for i, sentence in enumerate(sentences):
         wav = tmp_path / f"{i}.wav"
-        subprocess.run(["espeak-ng", "-v", "en-gb", "-w", str(wav), sentence], check=True)
+        speak(sentence, wav, "en-gb")
         spoken.append(read_wav(wav))
     monkeypatch.setattr(dialogue.microphone, "Microphone", lambda: RoomMicrophone(spoken))
     recordings = _from_microphone(sentences)

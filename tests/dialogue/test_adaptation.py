@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -21,14 +20,15 @@ from dialogue.listening import listen
 from dialogue.recognition import PocketSphinxRecognizer, RecognitionError, bundled_models, in_dictionary
 from dialogue.understanding import Understanding
 
-needs_espeak = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng makes the test audio; it is not installed")
+from ..espeak import needs_espeak, speak
+
 needs_tools = pytest.mark.skipif(bool(missing_tools()), reason=f"enrolment needs {', '.join(missing_tools())} (Debian)")
 VOICE = "en-us+f3"  # the bundled model's weakest voice among the benchmark's
 
 
 def spoken(text: str, folder: Path, rate: int = 160, voice: str = VOICE) -> Audio:
     wav = folder / f"{abs(hash((text, rate, voice)))}.wav"
-    subprocess.run(["espeak-ng", "-v", voice, "-s", str(rate), "-w", str(wav), text], check=True)
+    speak(text, wav, voice, rate)
     return read_wav(wav)
 
 

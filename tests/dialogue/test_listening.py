@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import shutil
-import subprocess
 
 import numpy as np
 import pytest
@@ -18,9 +16,9 @@ from dialogue.recognition import Hypothesis
 from dialogue.understanding import Understanding
 
 from ..btuf.scripted import ScriptedSkills
+from ..espeak import needs_espeak, speak
 
 
-needs_espeak = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng makes the test audio")
 
 
 @pytest.fixture(scope="module")
@@ -105,7 +103,7 @@ def test_a_voice_session_replays_from_wav_files(tmp_path, registry):
     lines = {"free.wav": "add free arm reach object and grasp object", "yes.wav": "yes", "lift.wav": "add lift object",
              "show.wav": "show the tree"}
     for name, text in lines.items():
-        subprocess.run(["espeak-ng", "-v", "en-us", "-s", "160", "-w", str(tmp_path / name), text], check=True)
+        speak(text, tmp_path / name, rate=160)
     transcript = tmp_path / "voice.txt"
     transcript.write_text("@free.wav\n@yes.wav\n@lift.wav\n@show.wav\n")
     manager_, result = run_transcript(transcript, scenario="base", seed=0, store=TreeStore(tmp_path / "store"),
@@ -166,7 +164,7 @@ def test_the_listener_decodes_while_the_person_speaks_and_hears_what_listen_woul
     said = []
     for text in ("add reach object", "run it"):
         wav = tmp_path / f"{len(said)}.wav"
-        subprocess.run(["espeak-ng", "-v", "en-us", "-w", str(wav), text], check=True)
+        speak(text, wav)
         said.append(trim_to_speech(read_wav(wav)).samples)
     frames = frames_of(np.concatenate([quiet(0.5), said[0], quiet(1.0), said[1], quiet(1.0)]))
 

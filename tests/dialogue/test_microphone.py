@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import shutil
-import subprocess
 
 import numpy as np
 import pytest
@@ -12,18 +10,20 @@ from dialogue.audio import RATE, read_wav
 from dialogue.endpoint import FRAME, trim_to_speech
 from dialogue.microphone import Endpointer, Microphone, MicrophoneError, PushToTalk
 
+from ..espeak import needs_espeak, speak
+
 
 def frames_of(samples: np.ndarray):
     for i in range(len(samples) // FRAME):
         yield samples[i * FRAME:(i + 1) * FRAME]
 
 
-@pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng makes the test audio")
+@needs_espeak
 def test_two_commands_with_a_pause_are_two_utterances(tmp_path):
     said = []
     for text in ("add reach object", "run it"):
         wav = tmp_path / f"{len(said)}.wav"
-        subprocess.run(["espeak-ng", "-v", "en-us", "-w", str(wav), text], check=True)
+        speak(text, wav)
         said.append(read_wav(wav).samples)
     rng = np.random.default_rng(0)
     quiet = lambda seconds: rng.normal(0, 30, int(RATE * seconds)).astype(np.int16)  # noqa: E731
@@ -42,11 +42,10 @@ def test_silence_and_clicks_are_no_utterance():
     assert all(endpointer.feed(f) is None for f in frames_of(stream)) and endpointer.flush() is None
 
 
+@needs_espeak
 def test_trim_keeps_the_speech(tmp_path):
-    if shutil.which("espeak-ng") is None:
-        pytest.skip("espeak-ng makes the test audio")
     wav = tmp_path / "undo.wav"
-    subprocess.run(["espeak-ng", "-v", "en-us", "-w", str(wav), "undo"], check=True)
+    speak("undo", wav)
     audio = read_wav(wav)
     padded = type(audio)(np.concatenate([np.zeros(RATE, dtype=np.int16), audio.samples, np.zeros(RATE, dtype=np.int16)]), RATE, 1)
     trimmed = trim_to_speech(padded)
@@ -125,11 +124,11 @@ def test_a_room_that_never_falls_quiet_asks_for_push_to_talk(monkeypatch):
     assert ended and not endpointer.too_noisy  # an utterance that ended by itself: the room is fine again
 
 
-@pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng makes the test audio")
+@needs_espeak
 def test_what_is_certain_grows_with_the_utterance_and_is_where_it_starts(tmp_path):
     """The endpointer keeps 240 ms of the silence that ended an utterance; what it was sure of is its start."""
     wav = tmp_path / "command.wav"
-    subprocess.run(["espeak-ng", "-v", "en-us", "-w", str(wav), "add reach object"], check=True)
+    speak("add reach object", wav)
     speech = trim_to_speech(read_wav(wav)).samples
     rng = np.random.default_rng(2)
     quiet = lambda seconds: rng.normal(0, 30, int(RATE * seconds)).astype(np.int16)  # noqa: E731

@@ -7,9 +7,6 @@ that is what the speech benchmark measures.
 
 from __future__ import annotations
 
-import shutil
-import subprocess
-
 import numpy as np
 import pytest
 
@@ -18,7 +15,8 @@ from dialogue.grammar import normalise
 from dialogue.recognition import PocketSphinxRecognizer
 from dialogue.understanding import Understanding
 
-needs_espeak = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng makes the test audio; it is not installed")
+from ..espeak import needs_espeak, speak
+
 
 
 @pytest.fixture(scope="module")
@@ -41,7 +39,7 @@ def test_what_it_hears_ends_in_the_grammar(tmp_path, understanding, recognizer, 
     from dialogue.listening import listen
 
     wav = tmp_path / "said.wav"
-    subprocess.run(["espeak-ng", "-v", "en-us", "-s", "150", "-w", str(wav), said], check=True)
+    speak(said, wav, rate=150)
     heard = listen(recognizer, understanding, read_wav(wav))
     assert 0.0 <= heard.confidence <= 1.0
     assert heard.decision == "repeat" or understanding.grammar.parse(normalise(heard.text)) is not None
@@ -54,7 +52,7 @@ def test_short_commands_are_heard(tmp_path, understanding, recognizer, said, int
     from dialogue.listening import listen
 
     wav = tmp_path / "said.wav"
-    subprocess.run(["espeak-ng", "-v", "en-us", "-s", "150", "-w", str(wav), said], check=True)
+    speak(said, wav, rate=150)
     assert listen(recognizer, understanding, read_wav(wav)).intents == [{"intent": intent}]
 
 
@@ -135,13 +133,11 @@ def test_a_stream_hears_what_the_whole_recording_gives_however_it_is_cut(underst
 @needs_espeak
 def test_the_words_said_fit_the_sounds_better_than_other_words(tmp_path, understanding):
     """The phone loop's fit: how well words match the sounds heard with no grammar at all."""
-    import subprocess
-
     from dialogue.endpoint import trim_to_speech
 
     recognizer = PocketSphinxRecognizer(understanding.grammar)
     wav = tmp_path / "command.wav"
-    subprocess.run(["espeak-ng", "-v", "en-us", "-s", "150", "-w", str(wav), "put lift object before inspect object"], check=True)
+    speak("put lift object before inspect object", wav, rate=150)
     heard = recognizer.recognise(trim_to_speech(read_wav(wav)))
     assert heard.text == "put lift object before inspect object"
     other = recognizer._fit("where did i put my glasses")  # the phone loop still holds this utterance

@@ -11,17 +11,17 @@ again, and the thesis's two phases taught by voice.
 from __future__ import annotations
 
 import shutil
-import subprocess
 from pathlib import Path
 
 import pytest
 
 from test_transcripts import replay_file
+from tests.espeak import needs_espeak, speak
 
 HERE = Path(__file__).resolve().parent / "voice"
 TRANSCRIPTS = sorted(HERE.glob("*.txt"))
 
-pytestmark = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng speaks the operator's lines")
+pytestmark = needs_espeak
 
 
 def spoken_copy(transcript: Path, folder: Path) -> Path:
@@ -35,7 +35,7 @@ def spoken_copy(transcript: Path, folder: Path) -> Path:
             if not wav.exists():
                 wav.parent.mkdir(parents=True, exist_ok=True)
                 words = wav.stem.replace("_", " ")
-                subprocess.run(["espeak-ng", "-v", "en-us", "-s", "150", "-w", str(wav), words], check=True)
+                speak(words, wav, rate=150)
     return copy
 
 

@@ -6,7 +6,9 @@ of the grammar. A combined confidence — the recogniser's, times how far the
 words had to be snapped, times the parser's — decides:
 
 * **apply** — confident enough; destructive or structural commands (remove,
-  move, load, new) only when the confidence is high;
+  move, load, new) only when the confidence is high. A model adapted to the
+  speaker is also sure enough when its words explain the sound nearly as well
+  as a free phone decoder does (`Hypothesis.gap`);
 * **confirm** — "Did you say 'remove step 3'?", answered yes or no by voice;
 * **repeat** — "Sorry, I did not catch that": nothing heard, out-of-grammar
   speech (people talking in the room), or too unsure. It never becomes an edit.
@@ -35,7 +37,7 @@ from .recognition import Hypothesis, Recognizer, Stream
 from .understanding import Understanding, Understood
 
 __all__ = ["Heard", "Listener", "listen", "decide", "APPLY", "HIGH", "CONFIRM", "DESTRUCTIVE", "EDIT_KINDS", "FIT_FLOOR",
-           "ADAPTED_GAP_CEILING", "SURE", "ADAPTED_SURE"]
+           "ADAPTED_GAP_CEILING", "SURE", "ADAPTED_SURE", "ADAPTED_APPLY", "ADAPTED_APPLY_GAP", "ADAPTED_HIGH_GAP"]
 
 HIGH = 0.85  # destructive commands are applied without asking only above this
 APPLY = 0.55  # other commands
@@ -57,6 +59,14 @@ SURE = 0.5
 # (a ceiling of 0.34: 5%, 1% and 9%). For the bundled model the gap added nothing to the fit.
 ADAPTED_GAP_CEILING = 0.32
 ADAPTED_SURE = 0.6
+# The same gap says when an adapted model's words are sure enough to apply without asking. With the
+# tuning voices enrolled (tune_speech_rejection.py --enrol), of the 327 commands not asked again the
+# score alone at APPLY and HIGH applied 147 right and 3 wrong; these apply 180 right and none wrong.
+# (0.16 and 0.14 applied 208 right and none wrong there; in a run that had noise at 5 dB too, 0.16
+# applied 2 wrong commands of 447 where 0.14 applied 1.)
+ADAPTED_APPLY = 0.75
+ADAPTED_APPLY_GAP = 0.14  # other commands are applied at or below this gap
+ADAPTED_HIGH_GAP = 0.12  # destructive ones at or below this
 DESTRUCTIVE = {"remove", "move", "load", "new"}
 EDIT_KINDS = {"add_action", "add_condition", "add_chain", "remove", "move", "add_alternative", "undo", "redo", "new", "load"}
 ANSWERS = {"yes", "no"}
@@ -99,13 +109,23 @@ def decide(hypothesis: Hypothesis, understanding: Understanding, tree: Tree | No
     kinds = {intent["intent"] for intent in parsed.intents}
     if kinds <= ANSWERS:
         decision = "apply" if confidence >= CONFIRM else "repeat"  # an answer is not asked about again
-    elif confidence >= (HIGH if kinds & DESTRUCTIVE else APPLY):
+    elif _sure_enough(hypothesis, confidence, bool(kinds & DESTRUCTIVE), as_heard=text == hypothesis.text):
         decision = "apply"
     elif confidence >= CONFIRM:
         decision = "confirm"
     else:
         decision = "repeat"
     return Heard(hypothesis.text, text, confidence, decision, parsed)
+
+
+def _sure_enough(hypothesis: Hypothesis, confidence: float, destructive: bool, as_heard: bool) -> bool:
+    """Apply without asking? For an adapted model, also when the words heard (not a guess from them) fit the sound."""
+    if not hypothesis.adapted:
+        return confidence >= (HIGH if destructive else APPLY)
+    if confidence >= (HIGH if destructive else ADAPTED_APPLY):
+        return True
+    ceiling = ADAPTED_HIGH_GAP if destructive else ADAPTED_APPLY_GAP
+    return as_heard and hypothesis.gap is not None and hypothesis.gap <= ceiling
 
 
 def _sounds_like_talk(hypothesis: Hypothesis) -> bool:

@@ -8,7 +8,8 @@ commands heard right would be asked again. The values in listening.py were chose
 so the benchmark stays a held-out measurement; so were the cepstral mean a recogniser starts
 from (it prints where the mean settled) and the noise floor's bounds in dialogue/cleaning.py.
 With --enrol, each voice is enrolled first (`dialogue.adaptation`) and heard with its adapted
-model, and it also prints the gap ceiling that such a recogniser's hypotheses are held to. Asserts nothing.
+model, and it also prints the gap ceiling that such a recogniser's hypotheses are held to and, for the
+gaps and scores at which its commands are applied without asking, how many were right and wrong. Asserts nothing.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ import bench_speech as bench  # noqa: E402
 
 from dialogue.audio import RATE, Audio  # noqa: E402
 from dialogue.endpoint import trim_to_speech  # noqa: E402
-from dialogue.listening import ADAPTED_SURE, FIT_FLOOR, decide  # noqa: E402
+from dialogue.listening import ANSWERS, APPLY, ADAPTED_SURE, DESTRUCTIVE, FIT_FLOOR, HIGH, decide  # noqa: E402
 from dialogue.recognition import PocketSphinxRecognizer  # noqa: E402
 from dialogue.understanding import Understanding  # noqa: E402
 from skills import load_registry  # noqa: E402
@@ -71,6 +72,7 @@ def main() -> None:
     print(f"room talk asked about or applied with no garbage path: {len(talk)} of {len(ROOM_TALK) * len(VOICES)}")
     if enrol:
         ceilings(rows, talk)
+        applying(rows)
     for floor in np.arange(0.10, 0.52, 0.02):
         for sure in (0.4, 0.5, 0.6, 1.01):
             report(f"FIT_FLOOR {floor:.2f} SURE {sure:.2f}", rows, talk,
@@ -85,6 +87,26 @@ def ceilings(rows, talk) -> None:
                lambda r: r["fit"] is not None and r["confidence"] < ADAPTED_SURE and (r["fit"] < FIT_FLOOR or r["gap"] > ceiling))
 
 
+def applying(rows) -> None:
+    """For adapted models: which commands are applied without asking (`ADAPTED_APPLY`, `ADAPTED_APPLY_GAP` and
+    `ADAPTED_HIGH_GAP` in listening.py), against the score alone at APPLY and HIGH."""
+    asked = [r for r in rows if r["condition"] != "talk" and r["decision"] != "repeat" and not r["answer"]]
+
+    def line(label, applied) -> None:
+        right = sum(applied(r) and r["right"] for r in asked)
+        print(f"{label}: of {len(asked)} commands not asked again, applied without asking {right} right and "
+              f"{sum(applied(r) for r in asked) - right} wrong")
+
+    line(f"the score alone at APPLY {APPLY} and HIGH {HIGH}",
+         lambda r: r["confidence_decided"] >= (HIGH if r["destructive"] else APPLY))
+    for sure in (0.65, 0.75, 0.85):
+        for gap in np.arange(0.10, 0.18, 0.02):
+            for destructive_gap in (gap - 0.04, gap - 0.02, gap):
+                line(f"score {sure:.2f}, gap {gap:.2f}, destructive gap {destructive_gap:.2f}",
+                     lambda r: r["confidence_decided"] >= (HIGH if r["destructive"] else sure)
+                     or (r["as_heard"] and r["gap"] <= (destructive_gap if r["destructive"] else gap)))
+
+
 def report(label: str, rows, talk, rejected) -> None:
     """One line: how much room talk a rule still lets be asked about, and how many commands heard right it turns away."""
     kept = sum(not rejected(r) for r in talk) / (len(ROOM_TALK) * len(VOICES))
@@ -96,9 +118,12 @@ def report(label: str, rows, talk, rejected) -> None:
 def measure(recognizer, understanding, audio, condition, command) -> dict:
     hypothesis = recognizer.recognise(trim_to_speech(audio))
     heard = decide(dataclasses.replace(hypothesis, fit=None), understanding)  # the decision without the garbage path
-    exact = command is not None and heard.decision != "repeat" and heard.intents == understanding.parse(command).intents
-    return {"condition": condition, "exact": exact, "decision": heard.decision, "confidence": hypothesis.confidence,
-            "fit": hypothesis.fit, "gap": hypothesis.gap}
+    right = command is not None and heard.intents == understanding.parse(command).intents
+    kinds = {intent["intent"] for intent in heard.intents}
+    return {"condition": condition, "exact": right and heard.decision != "repeat", "right": right,
+            "decision": heard.decision, "confidence": hypothesis.confidence, "fit": hypothesis.fit, "gap": hypothesis.gap,
+            "confidence_decided": heard.confidence, "destructive": bool(kinds & DESTRUCTIVE),
+            "answer": bool(kinds) and kinds <= ANSWERS, "as_heard": heard.text == hypothesis.text}
 
 
 def lost_share(rows, condition, rejected) -> float:

@@ -9,7 +9,8 @@ import pytest
 from btuf import NullWorld, TreeStore
 from dialogue.audio import RATE, read_wav
 from dialogue.endpoint import FRAME, trim_to_speech
-from dialogue.listening import ADAPTED_GAP_CEILING, ADAPTED_SURE, APPLY, FIT_FLOOR, HIGH, SURE, Listener, decide, listen
+from dialogue.listening import (ADAPTED_APPLY, ADAPTED_APPLY_GAP, ADAPTED_GAP_CEILING, ADAPTED_HIGH_GAP, ADAPTED_SURE, APPLY,
+                                FIT_FLOOR, HIGH, SURE, Listener, decide, listen)
 from dialogue.microphone import Endpointer, PushToTalk
 from dialogue.manager import DialogueManager
 from dialogue.recognition import Hypothesis
@@ -63,6 +64,25 @@ def test_an_adapted_models_gap_also_tells_talk_from_commands(understanding):
     assert decide(Hypothesis(said, unsure, fit=FIT_FLOOR / 2, gap=narrow, adapted=True), understanding).decision == "repeat"
     assert decide(Hypothesis(said, SURE, fit=fits, gap=wide, adapted=True), understanding).decision == "repeat"  # not sure enough
     assert decide(Hypothesis(said, ADAPTED_SURE, fit=fits, gap=wide, adapted=True), understanding).decision != "repeat"
+
+
+def test_an_adapted_model_applies_words_that_fit_the_sound_without_asking(understanding):
+    unsure, fits = SURE / 2, FIT_FLOOR * 2
+    between = (ADAPTED_HIGH_GAP + ADAPTED_APPLY_GAP) / 2
+
+    def decision(text, gap, adapted=True, confidence=unsure):
+        return decide(Hypothesis(text, confidence, fit=fits, gap=gap, adapted=adapted), understanding).decision
+
+    assert decision("add lift object", ADAPTED_APPLY_GAP) == "apply"
+    assert decision("add lift object", ADAPTED_APPLY_GAP, adapted=False) == "confirm"  # the bundled model's gap is not read
+    assert decision("add lift object", ADAPTED_APPLY_GAP * 1.1) == "confirm"
+    assert decision("remove step three", between) == "confirm"  # destructive: a closer fit is needed
+    assert decision("remove step three", ADAPTED_HIGH_GAP) == "apply"
+    assert decision("add lift objec", ADAPTED_HIGH_GAP) == "confirm"  # a guess from the words is not what was heard
+    # Without the gap, the score: higher than the bundled model's APPLY, the same HIGH.
+    assert decision("add lift object", ADAPTED_GAP_CEILING, confidence=(APPLY + ADAPTED_APPLY) / 2) == "confirm"
+    assert decision("add lift object", ADAPTED_GAP_CEILING, confidence=ADAPTED_APPLY) == "apply"
+    assert decision("remove step three", ADAPTED_GAP_CEILING, confidence=HIGH) == "apply"
 
 
 def test_words_outside_the_grammar_are_snapped_to_it(understanding):

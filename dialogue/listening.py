@@ -37,7 +37,7 @@ from .recognition import Hypothesis, Recognizer, Stream
 from .understanding import Understanding, Understood
 
 __all__ = ["Heard", "Listener", "listen", "decide", "APPLY", "HIGH", "CONFIRM", "DESTRUCTIVE", "EDIT_KINDS", "FIT_FLOOR",
-           "ADAPTED_GAP_CEILING", "SURE", "ADAPTED_SURE", "ADAPTED_APPLY", "ADAPTED_APPLY_GAP", "ADAPTED_HIGH_GAP"]
+           "ADAPTED_GAP_CEILING", "SURE", "ADAPTED_SURE", "ADAPTED_APPLY", "ADAPTED_APPLY_GAP", "ADAPTED_HIGH_GAP", "ANSWERS"]
 
 HIGH = 0.85  # destructive commands are applied without asking only above this
 APPLY = 0.55  # other commands
@@ -62,8 +62,8 @@ ADAPTED_SURE = 0.6
 # The same gap says when an adapted model's words are sure enough to apply without asking. With the
 # tuning voices enrolled (tune_speech_rejection.py --enrol), of the 327 commands not asked again the
 # score alone at APPLY and HIGH applied 147 right and 3 wrong; these apply 180 right and none wrong.
-# (0.16 and 0.14 applied 208 right and none wrong there; in a run that had noise at 5 dB too, 0.16
-# applied 2 wrong commands of 447 where 0.14 applied 1.)
+# (A gap of 0.16, destructive 0.14, applied 208 right and none wrong there; in a run with noise at
+# 5 dB as well, 0.16 applied 2 wrong commands of some 450 where 0.14 applied 1.)
 ADAPTED_APPLY = 0.75
 ADAPTED_APPLY_GAP = 0.14  # other commands are applied at or below this gap
 ADAPTED_HIGH_GAP = 0.12  # destructive ones at or below this

@@ -503,10 +503,10 @@ def cmd_transcribe(args: argparse.Namespace) -> int:
             status = EXIT_ERROR
             continue
         heard = decide(hypothesis, understanding)
-        fit = None if hypothesis.fit is None else round(hypothesis.fit, 4)
+        fit, gap = (None if x is None else round(x, 4) for x in (hypothesis.fit, hypothesis.gap))
         print(json.dumps({"file": path, "text": hypothesis.text, "confidence": round(hypothesis.confidence, 4),
-                          "fit": fit, "intents": heard.intents, "understood_as": heard.text, "decision": heard.decision}),
-              flush=True)
+                          "fit": fit, "gap": gap, "intents": heard.intents, "understood_as": heard.text,
+                          "decision": heard.decision}), flush=True)
     return status
 
 

@@ -11,6 +11,7 @@ import pytest
 
 from dialogue.adaptation import enrolment_sentences, missing_tools
 from dialogue.audio import RATE, read_wav
+from dialogue.listening import ADAPTED_APPLY_GAP
 
 from ..espeak import needs_espeak, speak
 from .test_check import btuf
@@ -67,6 +68,7 @@ def test_enrol_then_hear_with_the_speaker(data_folder):
     assert heard.returncode == 0, heard.stderr
     line = json.loads(heard.stdout)
     assert line["intents"] == [{"intent": "execute"}] and line["decision"] == "apply"
+    assert 0.0 <= line["gap"] <= ADAPTED_APPLY_GAP  # its words fit the sound closely
 
 
 class RoomMicrophone:

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import shutil
-import subprocess
 import tempfile
 from pathlib import Path
 
@@ -22,13 +21,11 @@ EXIT_OK = 0
 
 def cmd_enrol(args: argparse.Namespace) -> int:
     """Adapt the recogniser to one speaker's voice from the enrolment sentences, read aloud once."""
-    from dialogue.adaptation import adapt, enrolment_sentences, missing_tools, speakers_dir
+    from dialogue.adaptation import adapt, enrolment_sentences, require_tools, speakers_dir
 
     if not slug(args.name):
         raise BTUFError("A speaker needs a name with at least one letter or digit.")
-    missing = missing_tools()
-    if missing:  # said before anyone reads twenty sentences for nothing
-        raise BTUFError(f"Enrolment needs sphinxtrain's tools: sudo apt-get install -y {' '.join(missing)}")
+    require_tools()  # said before anyone reads twenty sentences for nothing
     sentences = enrolment_sentences()
     with tempfile.TemporaryDirectory(prefix="btuf-enrol-") as scratch:
         if args.wav:
@@ -46,11 +43,8 @@ def cmd_enrol(args: argparse.Namespace) -> int:
 
 
 def _from_files(paths: list[str], sentences: list[str]):
-    from dialogue.adaptation import MIN_RECORDINGS
     from dialogue.audio import read_wav
 
-    if len(paths) < MIN_RECORDINGS:
-        raise BTUFError(f"Enrolment needs at least {MIN_RECORDINGS} of the sentences read aloud; there were {len(paths)}.")
     if len(paths) > len(sentences):
         raise BTUFError(f"There are {len(sentences)} enrolment sentences but {len(paths)} recordings; "
                         "give one WAV per sentence, in order ('btuf enrol --sentences' lists them).")
@@ -58,18 +52,11 @@ def _from_files(paths: list[str], sentences: list[str]):
 
 
 def _from_espeak(voice: str, sentences: list[str], folder: Path):
-    from dialogue.audio import read_wav
+    from dialogue.audio import espeak
 
     if shutil.which("espeak-ng") is None:
         raise BTUFError("--espeak needs espeak-ng (sudo apt-get install espeak-ng).")
-    recordings = []
-    for i, sentence in enumerate(sentences):
-        wav = folder / f"{i:02d}.wav"
-        done = subprocess.run(["espeak-ng", "-v", voice, "-s", "160", "-w", str(wav), sentence], capture_output=True, text=True)
-        if done.returncode != 0 or not wav.is_file():
-            raise BTUFError(f"espeak-ng could not speak with the voice '{voice}' ('espeak-ng --voices' lists them).")
-        recordings.append((read_wav(wav), sentence))
-    return recordings
+    return [(espeak(sentence, folder / f"{i:02d}.wav", voice, 160), sentence) for i, sentence in enumerate(sentences)]
 
 
 def _from_microphone(sentences: list[str]):

@@ -367,9 +367,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 def _spoken_session(transcript: Path, scenario: str, args, store: TreeStore, session: Path, registry):
     """The demo's lines spoken by a scripted operator who answers the robot's questions truthfully."""
-    import subprocess
-
-    from dialogue.audio import read_wav
+    from dialogue.audio import espeak
     from dialogue.listening import listen
     from dialogue.manager import DialogueManager
     from dialogue.recognition import make_recognizer
@@ -389,10 +387,9 @@ def _spoken_session(transcript: Path, scenario: str, args, store: TreeStore, ses
     def say(text: str, rate: int = 150):
         nonlocal count
         count += 1
-        wav = voice_dir / f"{count:03d}.wav"
-        subprocess.run(["espeak-ng", "-v", "en-us", "-s", str(rate), "-w", str(wav), text], check=True)
+        audio = espeak(text, voice_dir / f"{count:03d}.wav", rate=rate)
         print(f"> (says) {text}", flush=True)
-        heard = listen(recognizer, manager.understanding, read_wav(wav), manager.tree)
+        heard = listen(recognizer, manager.understanding, audio, manager.tree)
         turn = manager.handle_heard(heard)
         _print_turn(None, turn)
         return heard, turn

@@ -13,9 +13,9 @@ stay where they were. The result is a speaker profile: a model folder that
 The recordings are trimmed and cleaned exactly as the recogniser trims and
 cleans what it hears (`dialogue.cleaning`), so the model learns the speech it
 will be given; each is learned a second time with the speaker's own other
-sentences talking over it, for rooms where people talk. The tools come from Debian's sphinxtrain, sphinxbase-utils
-(`sphinx_fe`) and pocketsphinx (`pocketsphinx_mdef_convert`) packages; they are
-needed to enrol, not to listen. tests/benchmarks/bench_speech.py --enrol
+sentences talking over it, for rooms where people talk. The tools come from
+Debian's sphinxtrain, sphinxbase-utils (`sphinx_fe`) and pocketsphinx
+(`pocketsphinx_mdef_convert`) packages; they are needed to enrol, not to listen. tests/benchmarks/bench_speech.py --enrol
 measures what a profile does.
 """
 
@@ -40,7 +40,7 @@ from .cleaning import clean
 from .endpoint import speech_region, trim_to_speech
 from .recognition import RecognitionError, bundled_models, dictionary_path, in_dictionary, pronunciation
 
-__all__ = ["AdaptationError", "enrolment_sentences", "missing_tools", "adapt", "speakers_dir", "speaker_model",
+__all__ = ["AdaptationError", "enrolment_sentences", "missing_tools", "require_tools", "adapt", "speakers_dir", "speaker_model",
            "speaker_names", "MIN_RECORDINGS"]
 
 MIN_RECORDINGS = 10  # fewer sentences than this move the model too little, or the wrong way
@@ -82,6 +82,13 @@ def _tool(name: str) -> str | None:
 def missing_tools() -> list[str]:
     """The Debian packages whose tools enrolment needs and this machine lacks."""
     return sorted({package for tool, package in TOOLS.items() if _tool(tool) is None})
+
+
+def require_tools() -> None:
+    """Refuse, with the line that installs them, when enrolment's tools are missing."""
+    missing = missing_tools()
+    if missing:
+        raise AdaptationError(f"Enrolment needs sphinxtrain's tools: sudo apt-get install -y {' '.join(missing)}")
 
 
 def speakers_dir() -> Path:
@@ -126,9 +133,7 @@ def adapt(recordings: Sequence[tuple[Audio, str]], out: Path) -> dict:
     voices = [_voice(audio, text, i) for i, (audio, text) in enumerate(recordings, 1)]
     speech = [clean(voice) for voice in voices]
     texts = [text for _, text in recordings]
-    missing = missing_tools()
-    if missing:
-        raise AdaptationError(f"Enrolment needs sphinxtrain's tools: sudo apt-get install -y {' '.join(missing)}")
+    require_tools()
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="btuf-enrol-") as scratch:

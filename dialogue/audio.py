@@ -2,11 +2,15 @@
 
 Recognisers want 16 kHz mono. This reads PCM WAV (8, 16, 24 or 32 bit; any
 rate; any channels), mixes down to mono and resamples with linear
-interpolation after a simple low-pass, which is plenty for speech.
+interpolation after a simple low-pass, which is plenty for speech. `espeak`
+makes such a file from text with espeak-ng: a synthetic speaker for
+enrolling, the spoken demo, the speech benchmark and test audio.
 """
 
 from __future__ import annotations
 
+import shutil
+import subprocess
 import wave
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,7 +19,7 @@ import numpy as np
 
 from btuf import BTUFError
 
-__all__ = ["AudioError", "Audio", "read_wav", "resample", "RATE"]
+__all__ = ["AudioError", "Audio", "read_wav", "resample", "espeak", "RATE"]
 
 RATE = 16000
 MAX_SECONDS = 120  # a spoken command is a few seconds; longer files are refused, not read into memory
@@ -55,6 +59,17 @@ def read_wav(path: str | Path) -> Audio:
         raise AudioError(f"{path} is not a PCM WAV file ({exc}).") from None
     data = _to_float(raw, width, path).reshape(-1, channels).mean(axis=1)
     return Audio(resample(data, rate), rate, channels)
+
+
+def espeak(text: str, wav: str | Path, voice: str = "en-us", rate: int | None = None) -> Audio:
+    """`text` said into the WAV file `wav` by espeak-ng's `voice` at `rate` words a minute (its own 175 when None)."""
+    if shutil.which("espeak-ng") is None:
+        raise AudioError("espeak-ng is not installed (sudo apt-get install espeak-ng).")
+    command = ["espeak-ng", "-v", voice, *(["-s", str(rate)] if rate else []), "-w", str(wav), text]
+    done = subprocess.run(command, capture_output=True, text=True)
+    if done.returncode != 0 or not Path(wav).is_file():
+        raise AudioError(f"espeak-ng could not speak with the voice '{voice}' ('espeak-ng --voices' lists them).")
+    return read_wav(wav)
 
 
 def _to_float(raw: bytes, width: int, path: Path) -> np.ndarray:

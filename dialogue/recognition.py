@@ -142,7 +142,6 @@ class PocketSphinxRecognizer(_WholeRecordings):
             jsgf = _without_word(jsgf, word)
         with tempfile.NamedTemporaryFile("w", suffix=".gram", delete=False) as handle:
             handle.write(jsgf)
-        models = bundled_models()
         acoustic = {"hmm": str(model), "dict": str(dictionary_path())} if model is not None else {}
         try:
             # No lattice best-path pass at the end of an utterance: it costs seconds on long commands
@@ -151,7 +150,7 @@ class PocketSphinxRecognizer(_WholeRecordings):
             # The garbage path: the same audio decoded as free phones (PocketSphinx's phone bigram), to
             # see whether the grammar's words are what was said or only the nearest sentence to it.
             # The weights were chosen on voices and sentences the benchmark does not use.
-            phones = models / "en-us-phone.lm.bin"
+            phones = bundled_models() / "en-us-phone.lm.bin"
             self.phone_loop = Decoder(allphone=str(phones), loglevel="FATAL", bestpath=False, lw=2.0, beam=1e-20, pbeam=1e-20,
                                       **acoustic)
         except RuntimeError as exc:

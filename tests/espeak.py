@@ -3,15 +3,16 @@
 from __future__ import annotations
 
 import shutil
-import subprocess
 from pathlib import Path
 
 import pytest
+
+from dialogue.audio import espeak
 
 needs_espeak = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng makes the test audio; it is not installed")
 
 
 def speak(text: str, wav: Path, voice: str = "en-us", rate: int | None = None) -> Path:
     """`text` said into the WAV file `wav` by espeak-ng's `voice`, at `rate` words a minute (its own 175 when None)."""
-    subprocess.run(["espeak-ng", "-v", voice, *(["-s", str(rate)] if rate else []), "-w", str(wav), text], check=True)
+    espeak(text, wav, voice, rate)
     return wav

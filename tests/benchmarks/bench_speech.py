@@ -33,7 +33,6 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
@@ -44,7 +43,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from dialogue.audio import RATE, Audio, read_wav  # noqa: E402
+from dialogue.audio import RATE, Audio, espeak, read_wav  # noqa: E402
 from dialogue.endpoint import FRAME, trim_to_speech  # noqa: E402
 from dialogue.listening import EDIT_KINDS, decide  # noqa: E402
 from dialogue.recognition import make_recognizer  # noqa: E402
@@ -78,9 +77,7 @@ ENDPOINT = "--no-endpoint" not in sys.argv
 
 
 def speak(text: str, voice: str, rate: int, path: Path) -> Audio:
-    if not path.exists():
-        subprocess.run(["espeak-ng", "-v", voice, "-s", str(rate), "-w", str(path), text], check=True)
-    return read_wav(path)
+    return read_wav(path) if path.exists() else espeak(text, path, voice, rate)
 
 
 def mix(speech: np.ndarray, noise: np.ndarray, snr_db: float, rng: np.random.Generator) -> np.ndarray:

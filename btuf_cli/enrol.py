@@ -3,7 +3,7 @@
 The recordings come from the microphone (each sentence shown, then heard
 until the speaker stops), from WAV files read in the sentences' order, or
 from an espeak-ng voice (to try it, and for the speech benchmark). The
-adapting is `dialogue.adaptation`'s; this only gathers and reports.
+adapting is `dialogue.speech.adaptation`'s; this only gathers and reports.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ EXIT_OK = 0
 
 def cmd_enrol(args: argparse.Namespace) -> int:
     """Adapt the recogniser to one speaker's voice from the enrolment sentences, read aloud once."""
-    from dialogue.adaptation import adapt, enrolment_sentences, require_tools, speakers_dir
+    from dialogue.speech.adaptation import adapt, enrolment_sentences, require_tools, speakers_dir
 
     if not slug(args.name):
         raise BTUFError("A speaker needs a name with at least one letter or digit.")
@@ -43,7 +43,7 @@ def cmd_enrol(args: argparse.Namespace) -> int:
 
 
 def _from_files(paths: list[str], sentences: list[str]):
-    from dialogue.audio import read_wav
+    from dialogue.speech.audio import read_wav
 
     if len(paths) > len(sentences):
         raise BTUFError(f"There are {len(sentences)} enrolment sentences but {len(paths)} recordings; "
@@ -52,7 +52,7 @@ def _from_files(paths: list[str], sentences: list[str]):
 
 
 def _from_espeak(voice: str, sentences: list[str], folder: Path):
-    from dialogue.audio import espeak
+    from dialogue.speech.audio import espeak
 
     if shutil.which("espeak-ng") is None:
         raise BTUFError("--espeak needs espeak-ng (sudo apt-get install espeak-ng).")
@@ -60,7 +60,7 @@ def _from_espeak(voice: str, sentences: list[str], folder: Path):
 
 
 def _from_microphone(sentences: list[str]):
-    from dialogue.microphone import Endpointer, Microphone, MicrophoneError
+    from dialogue.speech.microphone import Endpointer, Microphone, MicrophoneError
 
     try:
         microphone = Microphone()
@@ -84,7 +84,7 @@ def _from_microphone(sentences: list[str]):
 
 
 def cmd_sentences() -> int:
-    from dialogue.adaptation import enrolment_sentences
+    from dialogue.speech.adaptation import enrolment_sentences
 
     for number, sentence in enumerate(enrolment_sentences(), 1):
         print(f"{number:2}. {sentence}")

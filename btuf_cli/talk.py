@@ -41,7 +41,7 @@ def _data_dir() -> Path:
 
 def cmd_parse(args: argparse.Namespace) -> int:
     """Show what BTUF understands in a phrase, as DESIGN.md §6 intents."""
-    from dialogue.understanding import Understanding
+    from dialogue.language.understanding import Understanding
 
     registry = _registry()
     store = TreeStore(args.store) if args.store else TreeStore()
@@ -92,9 +92,9 @@ def _print_turn(line, turn) -> None:
 
 def _listener(manager, asr: str, vosk_model: str | None, speaker: str | None = None):
     """For audio lines: a function from a WAV path to what was heard (the recogniser is built once, when needed)."""
-    from dialogue.audio import read_wav
-    from dialogue.listening import listen
-    from dialogue.recognition import make_recognizer
+    from dialogue.speech.audio import read_wav
+    from dialogue.speech.listening import listen
+    from dialogue.speech.recognition import make_recognizer
 
     recognizer = None
 
@@ -132,7 +132,7 @@ def run_transcript(path: str | Path, *, scenario: str, seed: int, store: TreeSto
 
 def cmd_replay(args: argparse.Namespace) -> int:
     """Replay a transcript through the dialogue manager, as 'btuf chat' would run it."""
-    from dialogue.recognition import speaker_model_for
+    from dialogue.speech.recognition import speaker_model_for
 
     speaker_model_for(args.asr, args.speaker)  # said now, not at the transcript's first audio line
     registry = _registry()
@@ -195,9 +195,9 @@ def cmd_voice(args: argparse.Namespace) -> int:
 
 def _start_listening(args, manager, feed, say):
     """A thread that turns what the microphone hears into inputs for the dialogue; gives its push-to-talk key."""
-    from dialogue.listening import Listener
-    from dialogue.microphone import Endpointer, Microphone, PushToTalk
-    from dialogue.recognition import make_recognizer
+    from dialogue.speech.listening import Listener
+    from dialogue.speech.microphone import Endpointer, Microphone, PushToTalk
+    from dialogue.speech.recognition import make_recognizer
 
     microphone = Microphone()  # raises MicrophoneError, said to the user, when there is none
     recognizer = make_recognizer(args.asr, manager.understanding, args.vosk_model, args.speaker)
@@ -231,11 +231,11 @@ def _start_listening(args, manager, feed, say):
 
 def _converse(args: argparse.Namespace, voice: bool) -> int:
     from dialogue.manager import DialogueManager
-    from dialogue.speaker import Speaker
+    from dialogue.speech.voice_output import Speaker
     from dialogue.transcript import InputFeed, means_stop
 
     if voice:
-        from dialogue.recognition import speaker_model_for
+        from dialogue.speech.recognition import speaker_model_for
 
         speaker_model_for(args.asr, args.speaker)  # a wrong name is said now, not when a microphone opens
     registry = _registry()
@@ -280,7 +280,7 @@ def _converse(args: argparse.Namespace, voice: bool) -> int:
     reader = threading.Thread(target=read_lines, daemon=True)
     reader.start()
     if voice:
-        from dialogue.microphone import MicrophoneError
+        from dialogue.speech.microphone import MicrophoneError
 
         try:
             push_to_talk = _start_listening(args, manager, feed, say)
@@ -367,10 +367,10 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 def _spoken_session(transcript: Path, scenario: str, args, store: TreeStore, session: Path, registry):
     """The demo's lines spoken by a scripted operator who answers the robot's questions truthfully."""
-    from dialogue.audio import espeak
-    from dialogue.listening import listen
+    from dialogue.speech.audio import espeak
+    from dialogue.speech.listening import listen
     from dialogue.manager import DialogueManager
-    from dialogue.recognition import make_recognizer
+    from dialogue.speech.recognition import make_recognizer
     from dialogue.transcript import read_transcript
 
     if shutil.which("espeak-ng") is None:
@@ -482,11 +482,11 @@ def _add_asr_options(parser) -> None:
 
 def cmd_transcribe(args: argparse.Namespace) -> int:
     """Recognise WAV files with the grammar: one JSON line per file (DESIGN.md §6)."""
-    from dialogue.audio import AudioError, read_wav
-    from dialogue.endpoint import trim_to_speech
-    from dialogue.listening import decide
-    from dialogue.recognition import make_recognizer
-    from dialogue.understanding import Understanding
+    from dialogue.speech.audio import AudioError, read_wav
+    from dialogue.speech.endpoint import trim_to_speech
+    from dialogue.speech.listening import decide
+    from dialogue.speech.recognition import make_recognizer
+    from dialogue.language.understanding import Understanding
 
     store = TreeStore(args.store) if args.store else TreeStore()
     understanding = Understanding(_registry(), store.names())
@@ -509,7 +509,7 @@ def cmd_transcribe(args: argparse.Namespace) -> int:
 
 def cmd_grammar(args: argparse.Namespace) -> int:
     """Print the grammar with its slots filled: as JSGF (for PocketSphinx) or as a phrase list (for Vosk)."""
-    from dialogue.understanding import Understanding
+    from dialogue.language.understanding import Understanding
 
     store = TreeStore(args.store) if args.store else TreeStore()
     grammar = Understanding(_registry(), store.names()).grammar

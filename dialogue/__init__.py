@@ -1,10 +1,7 @@
-"""The language side of BTUF: the grammar, understanding, the dialogue manager, transcripts.
+"""The dialogue: a caregiver's words in, tree edits and replies out.
 
-`grammar` reads grammars/btuf.jsgf; `vocabulary` fills its slots from the
-skill registry and tree store; `intents` gives parses their meaning;
-`understanding` is the tolerant parser; `manager` is the dialogue as a state
-machine; `transcript` replays sessions; `speaker` speaks replies when it can.
-Speech: `audio` reads WAV files, `endpoint` and `microphone` cut utterances
-out of audio, `recognition` holds the PocketSphinx and Vosk adapters, and
-`listening` turns what was heard into apply, confirm or ask again.
+`language/` is what the words mean (grammar, parser, intents, understanding);
+`speech/` is hearing and speaking (audio, recognisers, the decision from a
+hypothesis, spoken replies); `manager` is the dialogue as a state machine;
+`transcript` replays sessions. `language` never imports `speech`.
 """

@@ -34,7 +34,7 @@ from btuf.guided import addresses, all_steps, behaviours, steps_node
 from btuf.model import Kind, Tree, find_path
 from btuf.registry import SkillRegistry
 
-from .understanding import Understanding, Understood
+from .language.understanding import Understanding, Understood
 
 __all__ = ["DialogueManager", "Turn", "EDIT_INTENTS"]
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from dialogue.audio import espeak
+from dialogue.speech.audio import espeak
 
 needs_espeak = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng makes the test audio; it is not installed")
 

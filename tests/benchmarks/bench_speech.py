@@ -43,11 +43,11 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from dialogue.audio import RATE, Audio, espeak, read_wav  # noqa: E402
-from dialogue.endpoint import FRAME, trim_to_speech  # noqa: E402
-from dialogue.listening import EDIT_KINDS, decide  # noqa: E402
-from dialogue.recognition import make_recognizer  # noqa: E402
-from dialogue.understanding import Understanding  # noqa: E402
+from dialogue.speech.audio import RATE, Audio, espeak, read_wav  # noqa: E402
+from dialogue.speech.endpoint import FRAME, trim_to_speech  # noqa: E402
+from dialogue.speech.listening import EDIT_KINDS, decide  # noqa: E402
+from dialogue.speech.recognition import make_recognizer  # noqa: E402
+from dialogue.language.understanding import Understanding  # noqa: E402
 from skills import load_registry  # noqa: E402
 
 COMMANDS = [
@@ -105,8 +105,8 @@ def babble_track(folder: Path) -> np.ndarray:
 
 def enrolled(voice: str, understanding, folder: Path):
     """A PocketSphinx recogniser adapted to `voice` from the enrolment sentences (none is a command here)."""
-    from dialogue.adaptation import adapt, enrolment_sentences
-    from dialogue.recognition import PocketSphinxRecognizer
+    from dialogue.speech.adaptation import adapt, enrolment_sentences
+    from dialogue.speech.recognition import PocketSphinxRecognizer
 
     recordings = [(speak(sentence, voice, 160, folder / f"enrol-{voice}-{i}.wav"), sentence)
                   for i, sentence in enumerate(enrolment_sentences())]

@@ -7,7 +7,7 @@ plus room talk the benchmark does not contain, and prints, for a grid of `FIT_FL
 commands heard right would be asked again. The values in listening.py were chosen from this,
 so the benchmark stays a held-out measurement; so were the cepstral mean a recogniser starts
 from (it prints where the mean settled) and the noise floor's bounds in dialogue/cleaning.py.
-With --enrol, each voice is enrolled first (`dialogue.adaptation`) and heard with its adapted
+With --enrol, each voice is enrolled first (`dialogue.speech.adaptation`) and heard with its adapted
 model, and it also prints the gap ceiling that such a recogniser's hypotheses are held to and, for the
 gaps and scores at which its commands are applied without asking, how many were right and wrong. Asserts nothing.
 """
@@ -24,11 +24,11 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench_speech as bench  # noqa: E402
 
-from dialogue.audio import RATE, Audio  # noqa: E402
-from dialogue.endpoint import trim_to_speech  # noqa: E402
-from dialogue.listening import ANSWERS, APPLY, ADAPTED_SURE, DESTRUCTIVE, FIT_FLOOR, HIGH, decide  # noqa: E402
-from dialogue.recognition import PocketSphinxRecognizer  # noqa: E402
-from dialogue.understanding import Understanding  # noqa: E402
+from dialogue.speech.audio import RATE, Audio  # noqa: E402
+from dialogue.speech.endpoint import trim_to_speech  # noqa: E402
+from dialogue.speech.listening import ANSWERS, APPLY, ADAPTED_SURE, DESTRUCTIVE, FIT_FLOOR, HIGH, decide  # noqa: E402
+from dialogue.speech.recognition import PocketSphinxRecognizer  # noqa: E402
+from dialogue.language.understanding import Understanding  # noqa: E402
 from skills import load_registry  # noqa: E402
 
 VOICES = ["en-gb-x-rp", "en-us-nyc+f2", "en-029", "en-gb-x-gbclan+m3"]

@@ -151,7 +151,7 @@ def test_voice_without_a_microphone_says_so_and_takes_typing(tmp_path, options):
 
 def test_transcribe_committed_recordings():
     """Two short commands recorded with espeak-ng and committed, so this runs without espeak-ng."""
-    audio = ROOT / "tests" / "dialogue" / "audio"
+    audio = ROOT / "tests" / "dialogue" / "speech" / "audio"
     # In this order: PocketSphinx adapts its cepstral mean from one utterance to the next (which is
     # worth 30 points of accuracy), so the first utterance of a session is heard less well.
     result = btuf("transcribe", audio / "remove_step_three.wav", audio / "run_it.wav", "--json")

@@ -9,14 +9,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dialogue.adaptation import enrolment_sentences, missing_tools
-from dialogue.audio import RATE, read_wav
-from dialogue.listening import ADAPTED_APPLY_GAP
+from dialogue.speech.adaptation import enrolment_sentences, missing_tools
+from dialogue.speech.audio import RATE, read_wav
+from dialogue.speech.listening import ADAPTED_APPLY_GAP
 
 from ..espeak import needs_espeak, speak
 from .test_check import btuf
 
-AUDIO = Path(__file__).resolve().parents[1] / "dialogue" / "audio"
+AUDIO = Path(__file__).resolve().parents[1] / "dialogue" / "speech" / "audio"
 TRANSCRIPTS = Path(__file__).resolve().parents[1] / "transcripts"
 can_enrol = pytest.mark.skipif(shutil.which("espeak-ng") is None or bool(missing_tools()),
                                reason="enrolling needs espeak-ng (for the voice) and sphinxtrain's tools")
@@ -80,7 +80,7 @@ class RoomMicrophone:
         self.spoken = spoken
 
     def frames(self):
-        from dialogue.endpoint import FRAME
+        from dialogue.speech.endpoint import FRAME
 
         pause = np.zeros(RATE, np.int16)
         stream = np.concatenate([part for audio in self.spoken for part in (pause, audio.samples)] + [pause])
@@ -90,7 +90,7 @@ class RoomMicrophone:
 
 @needs_espeak
 def test_enrolling_from_the_microphone_takes_one_utterance_per_sentence(tmp_path, monkeypatch, capsys):
-    import dialogue.microphone
+    import dialogue.speech.microphone
     from btuf_cli.enrol import _from_microphone
 
     sentences = enrolment_sentences()[:4]
@@ -99,7 +99,7 @@ def test_enrolling_from_the_microphone_takes_one_utterance_per_sentence(tmp_path
         wav = tmp_path / f"{i}.wav"
         speak(sentence, wav, "en-gb")
         spoken.append(read_wav(wav))
-    monkeypatch.setattr(dialogue.microphone, "Microphone", lambda: RoomMicrophone(spoken))
+    monkeypatch.setattr(dialogue.speech.microphone, "Microphone", lambda: RoomMicrophone(spoken))
     recordings = _from_microphone(sentences)
     assert [text for _, text in recordings] == sentences
     for (audio, _), said in zip(recordings, spoken):  # each is its sentence, with a little silence kept around it
@@ -109,10 +109,10 @@ def test_enrolling_from_the_microphone_takes_one_utterance_per_sentence(tmp_path
 
 
 def test_a_microphone_that_stops_is_said(monkeypatch):
-    import dialogue.microphone
+    import dialogue.speech.microphone
     from btuf import BTUFError
     from btuf_cli.enrol import _from_microphone
 
-    monkeypatch.setattr(dialogue.microphone, "Microphone", lambda: RoomMicrophone([]))
+    monkeypatch.setattr(dialogue.speech.microphone, "Microphone", lambda: RoomMicrophone([]))
     with pytest.raises(BTUFError, match="stopped before sentence 1"):
         _from_microphone(enrolment_sentences())

@@ -2,7 +2,7 @@
 
 `Endpointer` and `PushToTalk` are the logic alone — frames in, finished
 utterances out, and the part of an unfinished one that is sure to stay, so
-it can be decoded while it is spoken (`dialogue.listening.Listener`) — so
+it can be decoded while it is spoken (`dialogue.speech.listening.Listener`) — so
 they are tested with synthesised audio and no device.
 `Endpointer` finds speech by itself; `PushToTalk` is the fallback for rooms
 too noisy for that: a key starts and ends each utterance. `Microphone`

@@ -4,7 +4,7 @@
 samples as they come, `finish` when it has ended); `Recognizer.recognise(audio)`
 does the same for a whole recording. Either gives a `Hypothesis`: the words
 heard, a confidence, and alternatives. The PocketSphinx backend decodes with the JSGF
-that `dialogue.grammar` writes, so what it hears is always a sentence of
+that `dialogue.language.grammar` writes, so what it hears is always a sentence of
 the grammar (or nothing); words its dictionary lacks are reported when it
 starts, never silently dropped. Beside it runs a garbage path: a phone
 loop over the same audio, whose phones the words heard must fit
@@ -19,7 +19,7 @@ listed when it starts, and the phrases that use them are left out.
 
 PocketSphinx's confidence is its best path's score, which is not calibrated
 (see `PocketSphinxRecognizer._hypothesis`); tests/benchmarks/bench_speech.py
-measures what the thresholds in `dialogue.listening` do with it.
+measures what the thresholds in `dialogue.speech.listening` do with it.
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ from btuf import BTUFError
 
 from .audio import RATE, Audio
 from .cleaning import SpeechCleaner
-from .grammar import Grammar
+from ..language.grammar import Grammar
 
 __all__ = ["Hypothesis", "Stream", "Recognizer", "RecognitionError", "PocketSphinxRecognizer", "VoskRecognizer", "vosk_model_dir",
            "make_recognizer", "speaker_model_for", "bundled_models", "dictionary_path", "in_dictionary", "pronunciation"]
@@ -60,8 +60,8 @@ class Hypothesis:
     # How much better the sounds are explained by free phones than by the words heard: the acoustic
     # log likelihood per second the phone loop gains (near 0 when the words are what was said).
     gap: float | None = None
-    # Heard with a model adapted to the speaker (`dialogue.adaptation`), whose scores are the
-    # speaker's own, so `dialogue.listening` also reads the gap.
+    # Heard with a model adapted to the speaker (`dialogue.speech.adaptation`), whose scores are the
+    # speaker's own, so `dialogue.speech.listening` also reads the gap.
     adapted: bool = False
 
 
@@ -128,7 +128,7 @@ class _WholeRecordings:
 class PocketSphinxRecognizer(_WholeRecordings):
     """PocketSphinx with its bundled US English model, constrained by the grammar's JSGF.
 
-    `model` is a speaker's adapted model folder (`dialogue.adaptation`), used by both decoders.
+    `model` is a speaker's adapted model folder (`dialogue.speech.adaptation`), used by both decoders.
     """
 
     def __init__(self, grammar: Grammar, model: str | os.PathLike[str] | None = None) -> None:
@@ -221,7 +221,7 @@ class PocketSphinxRecognizer(_WholeRecordings):
 class PocketSphinxStream(_Blocks):
     """One utterance being decoded while it is spoken: cleaned, then fed to both decoders in blocks.
 
-    The cleaner (`dialogue.cleaning`) learns the room and the voice from the
+    The cleaner (`dialogue.speech.cleaning`) learns the room and the voice from the
     first second and cleans the rest as it comes, so when the utterance ends
     only its last block and the decoders' final step are left to do.
 

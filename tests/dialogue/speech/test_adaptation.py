@@ -13,14 +13,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dialogue.adaptation import (MIN_RECORDINGS, AdaptationError, _read_sendump, _talked_over, _write_s3_3d, adapt,
+from dialogue.speech.adaptation import (MIN_RECORDINGS, AdaptationError, _read_sendump, _talked_over, _write_s3_3d, adapt,
                                  enrolment_sentences, missing_tools, speaker_model, speaker_names)
-from dialogue.audio import RATE, Audio, read_wav
-from dialogue.listening import listen
-from dialogue.recognition import PocketSphinxRecognizer, RecognitionError, bundled_models, in_dictionary
-from dialogue.understanding import Understanding
+from dialogue.speech.audio import RATE, Audio, read_wav
+from dialogue.speech.listening import listen
+from dialogue.speech.recognition import PocketSphinxRecognizer, RecognitionError, bundled_models, in_dictionary
+from dialogue.language.understanding import Understanding
 
-from ..espeak import needs_espeak, speak
+from ...espeak import needs_espeak, speak
 
 needs_tools = pytest.mark.skipif(bool(missing_tools()), reason=f"enrolment needs {', '.join(missing_tools())} (Debian)")
 VOICE = "en-us+f3"  # the bundled model's weakest voice among the benchmark's

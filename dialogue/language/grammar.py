@@ -7,7 +7,7 @@ caller fills them from the skill registry and the tree store, so a newly
 registered skill can be said at once.
 
 Parsing gives a generic tree of `Match` nodes, one per rule reference, each
-with the words it covered; `dialogue.intents` gives them meaning. Among
+with the words it covered; `dialogue.language.intents` gives them meaning. Among
 several complete parses the first in the grammar's order wins: alternatives
 are tried left to right, optional parts are tried present before absent, and
 repeats take as many items as they can.
@@ -25,7 +25,7 @@ __all__ = ["Grammar", "GrammarError", "Match", "Slot", "FreeSlot", "NumberSlot",
 
 
 def source_path() -> Path:
-    return Path(__file__).resolve().parents[1] / "grammars" / "btuf.jsgf"
+    return Path(__file__).resolve().parents[2] / "grammars" / "btuf.jsgf"
 
 
 class GrammarError(Exception):

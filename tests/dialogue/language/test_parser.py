@@ -6,9 +6,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from dialogue.understanding import Understanding
+from dialogue.language.understanding import Understanding
 
-from ..conftest import phase1_tree
+from ...conftest import phase1_tree
 
 REACH, GRASP, FREE, LIFT = "ReachObjectWithArm", "GraspObjectWithGripper", "FreeArmFromUnderneathTable", "LiftObjectFromTableWithArm"
 INSPECT, PLACE, REMOVE_OBSTACLE = "InspectObjectWhileLiftedFromTable", "PlaceObjectOnTable", "RemoveObstacleWithGripper"

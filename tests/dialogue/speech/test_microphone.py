@@ -6,11 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dialogue.audio import RATE, read_wav
-from dialogue.endpoint import FRAME, trim_to_speech
-from dialogue.microphone import Endpointer, Microphone, MicrophoneError, PushToTalk
+from dialogue.speech.audio import RATE, read_wav
+from dialogue.speech.endpoint import FRAME, trim_to_speech
+from dialogue.speech.microphone import Endpointer, Microphone, MicrophoneError, PushToTalk
 
-from ..espeak import needs_espeak, speak
+from ...espeak import needs_espeak, speak
 
 
 def frames_of(samples: np.ndarray):

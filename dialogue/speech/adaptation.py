@@ -11,7 +11,7 @@ stay where they were. The result is a speaker profile: a model folder that
 `PocketSphinxRecognizer(model=...)` loads instead of the bundled one.
 
 The recordings are trimmed and cleaned exactly as the recogniser trims and
-cleans what it hears (`dialogue.cleaning`), so the model learns the speech it
+cleans what it hears (`dialogue.speech.cleaning`), so the model learns the speech it
 will be given; each is learned a second time with the speaker's own other
 sentences talking over it, for rooms where people talk. The tools come from
 Debian's sphinxtrain, sphinxbase-utils (`sphinx_fe`) and pocketsphinx
@@ -63,7 +63,7 @@ class AdaptationError(RecognitionError):
 
 
 def enrolment_sentences() -> list[str]:
-    path = Path(__file__).resolve().parents[1] / "grammars" / "enrolment.txt"
+    path = Path(__file__).resolve().parents[2] / "grammars" / "enrolment.txt"
     lines = path.read_text(encoding="utf-8").splitlines()
     return [line.strip() for line in lines if line.strip() and not line.startswith("#")]
 

@@ -34,7 +34,7 @@ from .audio import RATE, Audio
 from .endpoint import speech_region, trim_to_speech
 from .microphone import Cutter
 from .recognition import Hypothesis, Recognizer, Stream
-from .understanding import Understanding, Understood
+from ..language.understanding import Understanding, Understood
 
 __all__ = ["Heard", "Listener", "listen", "decide", "APPLY", "HIGH", "CONFIRM", "DESTRUCTIVE", "EDIT_KINDS", "FIT_FLOOR",
            "ADAPTED_GAP_CEILING", "SURE", "ADAPTED_SURE", "ADAPTED_APPLY", "ADAPTED_APPLY_GAP", "ADAPTED_HIGH_GAP", "ANSWERS"]

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from dialogue import speaker as speaker_module
-from dialogue.speaker import Speaker
+from dialogue.speech import voice_output as speaker_module
+from dialogue.speech.voice_output import Speaker
 
 
 def test_quiet_says_nothing_and_gives_no_note():

@@ -7,17 +7,17 @@ import numpy as np
 import pytest
 
 from btuf import NullWorld, TreeStore
-from dialogue.audio import RATE, read_wav
-from dialogue.endpoint import FRAME, trim_to_speech
-from dialogue.listening import (ADAPTED_APPLY, ADAPTED_APPLY_GAP, ADAPTED_GAP_CEILING, ADAPTED_HIGH_GAP, ADAPTED_SURE, APPLY,
+from dialogue.speech.audio import RATE, read_wav
+from dialogue.speech.endpoint import FRAME, trim_to_speech
+from dialogue.speech.listening import (ADAPTED_APPLY, ADAPTED_APPLY_GAP, ADAPTED_GAP_CEILING, ADAPTED_HIGH_GAP, ADAPTED_SURE, APPLY,
                                 FIT_FLOOR, HIGH, SURE, Listener, decide, listen)
-from dialogue.microphone import Endpointer, PushToTalk
+from dialogue.speech.microphone import Endpointer, PushToTalk
 from dialogue.manager import DialogueManager
-from dialogue.recognition import Hypothesis
-from dialogue.understanding import Understanding
+from dialogue.speech.recognition import Hypothesis
+from dialogue.language.understanding import Understanding
 
-from ..btuf.scripted import ScriptedSkills
-from ..espeak import needs_espeak, speak
+from ...btuf.scripted import ScriptedSkills
+from ...espeak import needs_espeak, speak
 
 
 
@@ -179,7 +179,7 @@ def frames_of(samples: np.ndarray):
 
 @needs_espeak
 def test_the_listener_decodes_while_the_person_speaks_and_hears_what_listen_would(tmp_path, understanding):
-    from dialogue.recognition import PocketSphinxRecognizer
+    from dialogue.speech.recognition import PocketSphinxRecognizer
 
     said = []
     for text in ("add reach object", "run it"):

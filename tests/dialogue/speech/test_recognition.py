@@ -10,12 +10,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dialogue.audio import read_wav
-from dialogue.grammar import normalise
-from dialogue.recognition import PocketSphinxRecognizer
-from dialogue.understanding import Understanding
+from dialogue.speech.audio import read_wav
+from dialogue.language.grammar import normalise
+from dialogue.speech.recognition import PocketSphinxRecognizer
+from dialogue.language.understanding import Understanding
 
-from ..espeak import needs_espeak, speak
+from ...espeak import needs_espeak, speak
 
 
 
@@ -36,7 +36,7 @@ def test_every_grammar_word_is_in_the_dictionary(recognizer):
 @needs_espeak
 @pytest.mark.parametrize("said", ["undo", "run it", "check if obstacle removed otherwise remove obstacle"])
 def test_what_it_hears_ends_in_the_grammar(tmp_path, understanding, recognizer, said):
-    from dialogue.listening import listen
+    from dialogue.speech.listening import listen
 
     wav = tmp_path / "said.wav"
     speak(said, wav, rate=150)
@@ -49,7 +49,7 @@ def test_what_it_hears_ends_in_the_grammar(tmp_path, understanding, recognizer, 
 @pytest.mark.parametrize("said, intent", [("undo", "undo"), ("run it", "execute")])
 def test_short_commands_are_heard(tmp_path, understanding, recognizer, said, intent):
     """Not an accuracy test (the benchmark is): two short commands this setup is known to hear."""
-    from dialogue.listening import listen
+    from dialogue.speech.listening import listen
 
     wav = tmp_path / "said.wav"
     speak(said, wav, rate=150)
@@ -59,7 +59,7 @@ def test_short_commands_are_heard(tmp_path, understanding, recognizer, said, int
 def test_silence_is_heard_as_nothing_or_a_sentence(understanding, recognizer):
     import numpy as np
 
-    from dialogue.audio import Audio
+    from dialogue.speech.audio import Audio
 
     heard = recognizer.recognise(Audio(np.zeros(16000, dtype=np.int16), 16000, 1))
     assert heard.text == "" or understanding.grammar.parse(normalise(heard.text)) is not None
@@ -79,7 +79,7 @@ def test_a_fresh_recogniser_hears_its_first_commands(understanding):
     """The cepstral mean starts where speech at a usual level puts it, not at PocketSphinx's own start."""
     from pathlib import Path
 
-    from dialogue.endpoint import trim_to_speech
+    from dialogue.speech.endpoint import trim_to_speech
 
     for name, words in (("run_it", "run it"), ("remove_step_three", "remove step three")):
         audio = trim_to_speech(read_wav(Path(__file__).parent / "audio" / f"{name}.wav"))
@@ -93,7 +93,7 @@ def test_an_utterance_heard_as_nothing_while_the_mean_moves_is_decoded_again(und
     """
     from pathlib import Path
 
-    from dialogue.endpoint import trim_to_speech
+    from dialogue.speech.endpoint import trim_to_speech
 
     for name, words in (("run_it", "run it"), ("remove_step_three", "remove step three")):
         audio = trim_to_speech(read_wav(Path(__file__).parent / "audio" / f"{name}.wav"))
@@ -114,7 +114,7 @@ def test_a_stream_hears_what_the_whole_recording_gives_however_it_is_cut(underst
     """Decoding while the person speaks: the same samples in 30 ms frames or odd pieces give the same hypothesis."""
     from pathlib import Path
 
-    from dialogue.endpoint import trim_to_speech
+    from dialogue.speech.endpoint import trim_to_speech
 
     audio = trim_to_speech(read_wav(Path(__file__).parent / "audio" / "remove_step_three.wav"))
     heard = []
@@ -133,7 +133,7 @@ def test_a_stream_hears_what_the_whole_recording_gives_however_it_is_cut(underst
 @needs_espeak
 def test_the_words_said_fit_the_sounds_better_than_other_words(tmp_path, understanding):
     """The phone loop's fit: how well words match the sounds heard with no grammar at all."""
-    from dialogue.endpoint import trim_to_speech
+    from dialogue.speech.endpoint import trim_to_speech
 
     recognizer = PocketSphinxRecognizer(understanding.grammar)
     wav = tmp_path / "command.wav"

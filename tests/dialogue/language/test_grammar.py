@@ -7,9 +7,9 @@ import re
 import pytest
 
 from btuf import SkillKind, SkillSpec
-from dialogue.grammar import Grammar, GrammarError, Slot, normalise, source_path
-from dialogue.understanding import Understanding
-from dialogue.vocabulary import slots_for
+from dialogue.language.grammar import Grammar, GrammarError, Slot, normalise, source_path
+from dialogue.language.understanding import Understanding
+from dialogue.language.vocabulary import slots_for
 from skills import load_registry
 
 

@@ -7,7 +7,7 @@ import wave
 import numpy as np
 import pytest
 
-from dialogue.audio import RATE, AudioError, read_wav
+from dialogue.speech.audio import RATE, AudioError, read_wav
 
 
 def write(path, samples: np.ndarray, rate: int, width: int = 2):

@@ -6,8 +6,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dialogue.audio import RATE
-from dialogue.cleaning import SpeechCleaner, clean
+from dialogue.speech.audio import RATE
+from dialogue.speech.cleaning import SpeechCleaner, clean
 
 
 def tone(seconds: float, hz: float = 440.0) -> np.ndarray:

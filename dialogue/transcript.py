@@ -21,14 +21,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from btuf import BTUFError
+from .errors import DialogueError
 
 from .manager import DialogueManager, Turn
 
 __all__ = ["TranscriptLine", "read_transcript", "InputFeed", "Replay", "replay", "means_stop"]
 
 
-class TranscriptError(BTUFError):
+class TranscriptError(DialogueError):
     """A transcript that cannot be read or replayed."""
 
 

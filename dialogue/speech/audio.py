@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from btuf import BTUFError
+from ..errors import SpeechError
 
 __all__ = ["AudioError", "Audio", "read_wav", "resample", "espeak", "RATE"]
 
@@ -25,7 +25,7 @@ RATE = 16000
 MAX_SECONDS = 120  # a spoken command is a few seconds; longer files are refused, not read into memory
 
 
-class AudioError(BTUFError):
+class AudioError(SpeechError):
     """An audio file that cannot be used, said in words."""
 
 

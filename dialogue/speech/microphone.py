@@ -19,7 +19,7 @@ from typing import Iterator, Protocol
 
 import numpy as np
 
-from btuf import BTUFError
+from ..errors import SpeechError
 
 from .audio import RATE, Audio, resample
 from .endpoint import FRAME
@@ -27,7 +27,7 @@ from .endpoint import FRAME
 __all__ = ["Cutter", "Endpointer", "PushToTalk", "Microphone", "MicrophoneError"]
 
 
-class MicrophoneError(BTUFError):
+class MicrophoneError(SpeechError):
     """No microphone, or one that cannot be opened, said in words."""
 
 

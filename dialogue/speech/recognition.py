@@ -35,7 +35,7 @@ from typing import Protocol
 import numpy as np
 from rapidfuzz.distance import Levenshtein
 
-from btuf import BTUFError
+from ..errors import SpeechError
 
 from .audio import RATE, Audio
 from .cleaning import SpeechCleaner
@@ -45,7 +45,7 @@ __all__ = ["Hypothesis", "Stream", "Recognizer", "RecognitionError", "PocketSphi
            "make_recognizer", "speaker_model_for", "bundled_models", "dictionary_path", "in_dictionary", "pronunciation"]
 
 
-class RecognitionError(BTUFError):
+class RecognitionError(SpeechError):
     """A recogniser that cannot start or decode, said in words."""
 
 

@@ -19,6 +19,14 @@ __all__ = [
     "TreeFileError",
     "HistoryError",
     "StoreError",
+    "NameTaken",
+    "InvalidName",
+    "SessionError",
+    "SessionLocked",
+    "JournalDamaged",
+    "OutputError",
+    "WriteRefused",
+    "WriteFailed",
     "RunError",
 ]
 
@@ -77,6 +85,70 @@ class HistoryError(BTUFError):
 
 class StoreError(BTUFError):
     """A named tree could not be found or saved."""
+
+
+class NameTaken(StoreError):
+    """Saving would replace a saved tree: the same name, or one that reduces to the same file.
+
+    `existing` is the saved tree's name, `steps` its step count (None when the
+    file cannot be read), `path` its file. Save with `replace=True` to overwrite.
+    """
+
+    def __init__(self, message: str, name: str, existing: str, steps: int | None, path: object) -> None:
+        super().__init__(message)
+        self.name = name
+        self.existing = existing
+        self.steps = steps
+        self.path = path
+
+
+class InvalidName(BTUFError):
+    """A tree or session name is empty, too long, or not a plain name."""
+
+    def __init__(self, message: str, name: str) -> None:
+        super().__init__(message)
+        self.name = name
+
+
+class SessionError(BTUFError):
+    """A session could not be opened, locked or written."""
+
+
+class SessionLocked(SessionError):
+    """Another BTUF process holds the session; `pid` is its process id (None if unknown)."""
+
+    def __init__(self, message: str, pid: int | None, path: object) -> None:
+        super().__init__(message)
+        self.pid = pid
+        self.path = path
+
+
+class JournalDamaged(SessionError):
+    """A complete journal record is damaged; nothing was changed. `journal.repair` mends it."""
+
+    def __init__(self, message: str, path: object, line: int, reason: str) -> None:
+        super().__init__(message)
+        self.path = path
+        self.line = line
+        self.reason = reason
+
+
+class OutputError(BTUFError):
+    """A file or folder could not be written (or cleaned) safely."""
+
+
+class WriteRefused(OutputError):
+    """BTUF will not write there: a link, a device, a FIFO, a folder, or a folder it does not own."""
+
+
+class WriteFailed(OutputError):
+    """The system refused a write (`errno`, e.g. ENOSPC for a full disk); the old file is unchanged."""
+
+    def __init__(self, message: str, path: object, errno: int | None, reason: str = "") -> None:
+        super().__init__(message)
+        self.path = path
+        self.errno = errno
+        self.reason = reason or message
 
 
 class RunError(BTUFError):

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import Sequence, Union
 
-from .errors import EditError, WrongSkillKind
+from .errors import EditError, InvalidName, WrongSkillKind
 from .guided import (
     behaviour,
     behaviours,
@@ -25,7 +25,7 @@ from .guided import (
     with_goal_conditions,
     with_steps,
 )
-from .model import IdSource, Kind, Node, Role, Tree, replace_node
+from .model import IdSource, Kind, Node, Role, Tree, check_tree_name, replace_node
 from .registry import SkillKind, SkillRegistry
 from .targets import After, Before, Index, NodeRef, Place, Position, Target, resolve
 
@@ -305,6 +305,10 @@ def _move(tree: Tree, edit: Move, registry: SkillRegistry, ids: IdSource) -> tup
 
 
 def _add_alternative(tree: Tree, edit: AddAlternative, registry: SkillRegistry, ids: IdSource) -> tuple[Node, str]:
+    try:
+        check_tree_name(edit.name)  # it becomes the alternative's label, which is saved and journaled
+    except InvalidName as exc:
+        raise EditError(exc.message) from None
     source = behaviour(edit.tree, 0)  # its taught behaviour; raises for non-guided trees
     for node in source.walk():
         if node.is_leaf:

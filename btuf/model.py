@@ -28,6 +28,8 @@ from dataclasses import dataclass, field, replace
 from enum import Enum
 from typing import Iterator
 
+from .errors import InvalidName
+
 __all__ = [
     "Kind",
     "Role",
@@ -39,12 +41,36 @@ __all__ = [
     "DECORATORS",
     "LEAVES",
     "RESET_SKILL",
+    "MAX_NAME_LENGTH",
+    "MAX_NODE_NUMBER",
+    "check_tree_name",
     "new_tree",
     "replace_node",
     "find_path",
 ]
 
 RESET_SKILL = "Idler"
+
+# Limits checked when a name or file is *taken in*, so nothing BTUF accepted can
+# later fail to load. The schema allows names of 200 characters and next_id up to
+# 10**9; these stay well inside it (a session would need 999 million new nodes).
+MAX_NAME_LENGTH = 100
+MAX_NODE_NUMBER = 1_000_000
+
+
+def check_tree_name(name: str) -> str:
+    """`name` if it can name a tree; otherwise `InvalidName` says why."""
+    if not isinstance(name, str) or not name.strip():
+        raise InvalidName("A tree needs a name.", str(name))
+    if len(name) > MAX_NAME_LENGTH:
+        raise InvalidName(
+            f"That name is {len(name)} characters long; a tree name is at most {MAX_NAME_LENGTH}.", name[:MAX_NAME_LENGTH]
+        )
+    try:
+        name.encode("utf-8")
+    except UnicodeEncodeError:  # a lone surrogate, e.g. undecodable input bytes
+        raise InvalidName("That name holds characters that are not text.", name.encode("utf-8", "replace").decode()) from None
+    return name
 
 
 class Kind(str, Enum):
@@ -151,6 +177,8 @@ class Tree:
         return next((n for n in self.nodes() if n.id == node_id), None)
 
     def renamed(self, name: str) -> "Tree":
+        """The same tree under another name (checked by `check_tree_name`)."""
+        check_tree_name(name)
         root = self.root
         if root.role is Role.ROOT:
             behaviour = root.children[0] if root.children else None
@@ -191,6 +219,7 @@ def behaviour_node(name: str, ids: IdSource, role: Role = Role.BEHAVIOUR) -> Nod
 
 def new_tree(name: str = "new behaviour") -> Tree:
     """The generated base structure (thesis Algorithm 4, DESIGN.md §2)."""
+    check_tree_name(name)
     ids = IdSource()
     behaviour = behaviour_node(name, ids)
     root = Node(ids.new(), Kind.FALLBACK, label=name, role=Role.ROOT, children=(behaviour, reset_node(ids)))

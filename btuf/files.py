@@ -2,15 +2,20 @@
 
 Loading never runs code: no pickle, no YAML tags or aliases, and the input is
 bounded (size, depth, node count) *before* any recursive parser sees it.
-Every problem becomes one `TreeFileError` that names the file and the spot.
-Saving writes a temp file, fsyncs it and renames it over the old one, keeping
-the previous version beside it as `NAME.yaml.bak`.
+Every problem becomes one `TreeFileError` that names the file and the spot
+(the parsing itself is in `safe_parse`). A file is refused when loading it
+would let a later edit produce a tree that cannot be read back (ids past
+`MAX_NODE_NUMBER`, text that is not text), so a session never journals what it
+cannot reopen; `check_storable` is that promise for trees made by edits.
+Saving writes a regular file only (temp file, fsync, rename; no link
+followed), keeping the previous version beside it as `NAME.yaml.bak`.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import re
 import stat
 from functools import lru_cache
 from importlib import resources
@@ -20,9 +25,11 @@ from typing import Any
 import jsonschema
 import yaml
 
-from .errors import BTUFError, TreeFileError
-from .model import Kind, Mode, Node, Role, Tree
+from .errors import BTUFError, InvalidTree, OutputError, TreeFileError, WriteFailed
+from .model import MAX_NODE_NUMBER, Kind, Mode, Node, Role, Tree
 from .registry import SkillRegistry
+from .safe_files import check_writable, write_regular_file
+from .safe_parse import decode_text, looks_like_pickle, parse_text
 from .validate import MAX_DEPTH, MAX_NODES, check_tree
 
 __all__ = [
@@ -35,11 +42,11 @@ __all__ = [
     "save",
     "load",
     "schema",
+    "check_storable",
 ]
 
 FORMAT_VERSION = 1
 MAX_FILE_BYTES = 1_000_000
-_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 _YAML_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 _HEADER = "# BTUF behaviour tree. Check it with: btuf check FILE\n"
 
@@ -124,10 +131,69 @@ def tree_from_dict(data: Any, registry: SkillRegistry | None = None, source: str
     next_id = max(int(data.get("next_id", 1)), _next_free_id(root))
     tree = Tree(name=data["name"], root=root, mode=Mode(data.get("mode", "guided")), next_id=next_id)
     try:
+        _check_limits(tree)  # what the schema cannot see: ids numbered past next_id's bound, lone surrogates
         check_tree(tree, registry)
     except BTUFError as exc:
         raise TreeFileError(f"{source}: {exc.message}") from None
     return tree
+
+
+@lru_cache(maxsize=1)
+def _limits() -> dict[str, Any]:
+    """The bounds of the published schema, read from it so they are written in one place."""
+    top, node = schema()["properties"], schema()["$defs"]["node"]["properties"]
+    return {
+        "name": top["name"]["maxLength"],
+        "next_id": top["next_id"]["maximum"],
+        "label": node["label"]["maxLength"],
+        "children": node["children"]["maxItems"],
+        "id": re.compile(node["id"]["pattern"]),
+        "skill": re.compile(node["skill"]["pattern"]),
+    }
+
+
+def _is_text(value: str) -> bool:
+    try:
+        value.encode("utf-8")
+    except UnicodeEncodeError:  # a lone surrogate such as "\ud800"
+        return False
+    return True
+
+
+def _check_limits(tree: Tree) -> None:
+    limits = _limits()
+    if not _is_text(tree.name):
+        raise InvalidTree("the tree's name holds characters that are not text (a lone surrogate).")
+    if tree.next_id > limits["next_id"]:
+        raise InvalidTree(f"its node numbers go past n{limits['next_id']:,}, the most a tree file may hold.")
+    for node in tree.nodes():
+        if not _is_text(node.label):
+            raise InvalidTree(f"the label of node {node.id} holds characters that are not text (a lone surrogate).")
+
+
+def check_storable(tree: Tree) -> None:
+    """Raise `InvalidTree` unless `tree` can be saved and read back; cheap enough for every change.
+
+    The schema is slow to run (milliseconds), so its bounds are checked
+    directly, as read from the schema itself.
+    """
+    limits = _limits()
+    if not 1 <= len(tree.name) <= limits["name"]:
+        raise InvalidTree(f"That change cannot be kept: a tree name has 1 to {limits['name']} characters.")
+    for node in tree.nodes():
+        if not limits["id"].fullmatch(node.id):
+            raise InvalidTree(f"That change cannot be kept: the node id {node.id!r} cannot be saved.")
+        if node.skill is not None and not limits["skill"].fullmatch(node.skill):
+            raise InvalidTree(f"That change cannot be kept: the skill id {node.skill!r} cannot be saved.")
+        if len(node.label) > limits["label"]:
+            raise InvalidTree(f"That change cannot be kept: a label has at most {limits['label']} characters.")
+        if len(node.children) > limits["children"]:
+            raise InvalidTree(f"That change cannot be kept: a node holds at most {limits['children']} others.")
+    try:
+        _check_limits(tree)
+    except InvalidTree as exc:
+        raise InvalidTree(f"That change cannot be kept: {exc.message}") from None
+    check_tree(tree)
 
 
 def _schema_message(error: jsonschema.ValidationError) -> str:
@@ -155,66 +221,6 @@ def dumps(tree: Tree, fmt: str = "yaml") -> str:
     return _HEADER + yaml.dump(data, Dumper=_YAML_DUMPER, sort_keys=False, allow_unicode=True, width=100)
 
 
-def _looks_like_pickle(raw: bytes) -> bool:
-    # Protocol 2+ starts with PROTO (0x80, version); protocols 0-1 with opcodes such as "(dp0" or "cos".
-    return (len(raw) > 1 and raw[0] == 0x80 and raw[1] <= 5) or raw[:3] in (b"(dp", b"(lp", b"cco", b"cos", b"(i_")
-
-
-def _json_depth(text: str) -> int:
-    """Nesting depth of JSON text, counted without recursion."""
-    depth = best = 0
-    in_string = escaped = False
-    for ch in text:
-        if in_string:
-            if escaped:
-                escaped = False
-            elif ch == "\\":
-                escaped = True
-            elif ch == '"':
-                in_string = False
-        elif ch == '"':
-            in_string = True
-        elif ch in "[{":
-            depth += 1
-            best = max(best, depth)
-        elif ch in "]}":
-            depth -= 1
-    return best
-
-
-def _safe_yaml(text: str, source: str) -> Any:
-    """Parse YAML after checking its event stream: no aliases, no tags, bounded."""
-    depth = events = documents = 0
-    limit_depth = 2 * MAX_DEPTH + 4  # a node is a mapping inside a children list
-    try:
-        for event in yaml.parse(text, Loader=_YAML_LOADER):
-            events += 1
-            if events > 40 * MAX_NODES:
-                raise TreeFileError(f"{source} is too large: more than {MAX_NODES} nodes.")
-            if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None):
-                raise TreeFileError(f"{source} uses YAML anchors or aliases (& and *), which BTUF tree files never contain.")
-            tag = getattr(event, "tag", None)
-            if tag is not None and not (isinstance(event, yaml.ScalarEvent) and tag == "!"):
-                raise TreeFileError(f"{source} uses the YAML tag {tag}; BTUF tree files contain only plain data, never code.")
-            if isinstance(event, yaml.DocumentStartEvent):
-                documents += 1
-                if documents > 1:
-                    raise TreeFileError(f"{source} holds more than one YAML document; a tree file holds one tree.")
-            elif isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
-                depth += 1
-                if depth > limit_depth:
-                    raise TreeFileError(f"{source} is nested too deeply (more than {MAX_DEPTH} levels of nodes).")
-            elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
-                depth -= 1
-        return yaml.load(text, Loader=_YAML_LOADER)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise TreeFileError(f"{source} is not valid YAML{where}: {exc.problem or exc.context}.") from None
-    except yaml.YAMLError as exc:
-        raise TreeFileError(f"{source} is not valid YAML: {exc}.") from None
-
-
 def loads(raw: bytes | str, registry: SkillRegistry | None = None, source: str = "The tree") -> Tree:
     """Read a tree from YAML or JSON text; raises only `TreeFileError`."""
     if isinstance(raw, str):
@@ -223,28 +229,21 @@ def loads(raw: bytes | str, registry: SkillRegistry | None = None, source: str =
         raise TreeFileError(f"{source} is too large ({len(raw):,} bytes; a tree file is at most {MAX_FILE_BYTES:,}).")
     if not raw.strip():
         raise TreeFileError(f"{source} is empty.")
-    if _looks_like_pickle(raw):
+    if looks_like_pickle(raw):
         raise TreeFileError(
             f"{source} looks like a Python pickle. BTUF never opens pickles, because loading one can run code; "
             "trees are saved as YAML."
         )
-    if b"\x00" in raw:
-        raise TreeFileError(f"{source} is a binary file, not a tree file.")
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise TreeFileError(f"{source} is not UTF-8 text (bad byte at position {exc.start}).") from None
-    stripped = text.lstrip()
-    if stripped.startswith(("{", "[")):
-        if _json_depth(stripped) > 2 * MAX_DEPTH + 4:
-            raise TreeFileError(f"{source} is nested too deeply (more than {MAX_DEPTH} levels of nodes).")
-        try:
-            data = json.loads(stripped)
-        except json.JSONDecodeError as exc:
-            raise TreeFileError(f"{source} is not valid JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}.") from None
-    else:
-        data = _safe_yaml(text, source)
-    return tree_from_dict(data, registry, source)
+    text = decode_text(raw, source)
+    data = parse_text(text, source, max_depth=2 * MAX_DEPTH + 4, max_nodes=MAX_NODES)  # a node is a mapping in a list
+    tree = tree_from_dict(data, registry, source)
+    if tree.next_id > MAX_NODE_NUMBER:
+        # The schema would allow more, but then a session's edits could number nodes past it.
+        raise TreeFileError(
+            f"{source} numbers its nodes from {tree.next_id:,} on (its next_id, or a node id nN); BTUF opens "
+            f"trees numbered up to {MAX_NODE_NUMBER:,}, so that edits always have room within the file format."
+        )
+    return tree
 
 
 def load(path: str | os.PathLike[str], registry: SkillRegistry | None = None) -> Tree:
@@ -269,41 +268,28 @@ def load(path: str | os.PathLike[str], registry: SkillRegistry | None = None) ->
     return loads(raw, registry, source)
 
 
-def save(tree: Tree, path: str | os.PathLike[str]) -> Path:
-    """Write atomically; the previous version is kept as PATH.bak."""
+def save(tree: Tree, path: str | os.PathLike[str], *, backup: bool = True) -> Path:
+    """Write atomically as a regular file (never through a link); with `backup`, keep the old one as PATH.bak."""
     path = Path(path)
     fmt = "json" if path.suffix.lower() == ".json" else "yaml"
     data = dumps(tree, fmt).encode("utf-8")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
-        with open(tmp, "wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        if path.exists():
-            backup = path.with_name(path.name + ".bak")
-            backup.unlink(missing_ok=True)
-            try:
-                os.link(path, backup)  # the old version stays complete under its new name
-            except OSError:
-                backup.write_bytes(path.read_bytes())
-        os.replace(tmp, path)
-        _fsync_dir(path.parent)
-    except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        raise TreeFileError(f"Could not save {path}: {exc.strerror}.") from None
+        write_regular_file(path, data, before_replace=_keep_backup if backup else None)
+    except WriteFailed as exc:
+        raise TreeFileError(f"Could not save {path}: {exc.reason}.") from None
+    except OutputError as exc:
+        raise TreeFileError(f"Could not save {path}: {exc.message}") from None
     return path
 
 
-def _fsync_dir(folder: Path) -> None:
-    try:
-        fd = os.open(folder, os.O_RDONLY)
-    except OSError:
+def _keep_backup(path: Path) -> None:
+    """PATH.bak becomes the current PATH (before the new version replaces it)."""
+    if check_writable(path) is None:
         return
+    backup = path.with_name(path.name + ".bak")
+    if check_writable(backup) is not None:
+        os.unlink(backup)
     try:
-        os.fsync(fd)
+        os.link(path, backup, follow_symlinks=False)  # the old version stays complete under its new name
     except OSError:
-        pass
-    finally:
-        os.close(fd)
+        write_regular_file(backup, path.read_bytes())

@@ -97,6 +97,23 @@ HOSTILE = {
         "exactly one node",
     ),
     "not-guided": (b"btuf_tree: 1\nname: x\nroot: {kind: action, id: n1, skill: Idler}\n", "guided structure"),
+    # Issue 15: each of these was accepted silently, crashed (exit 70), or named the wrong problem.
+    "duplicate-yaml-key": (b"btuf_tree: 1\nname: x\nname: y\nroot: {kind: action, id: n1, skill: Idler}\n",
+                           "has the key 'name' twice in one mapping.*line 3"),
+    "duplicate-yaml-key-in-node": (b"btuf_tree: 1\nname: x\nroot: {kind: action, id: n1, id: n2, skill: Idler}\n",
+                                   "has the key 'id' twice"),
+    "duplicate-json-key": (b'{"btuf_tree": 1, "name": "x", "name": "y", "root": {}}', "has the key 'name' twice"),
+    "huge-json-integer": (b'{"btuf_tree": 1, "name": "x", "next_id": ' + b"9" * 5000 + b', "root": {}}',
+                          "number of 5,000 digits"),
+    "huge-yaml-integer": (b"btuf_tree: 1\nname: x\nnext_id: " + b"9" * 5000 + b"\nroot: {}\n", "more than 18 digits"),
+    "19-digit-integer": (b"btuf_tree: 1\nname: x\nnext_id: 1234567890123456789\nroot: {}\n", "more than 18 digits"),
+    "lone-surrogate-json": (b'{"btuf_tree": 1, "name": "\\ud800", "root": {"kind": "action", "id": "n1", "skill": "Idler"}}',
+                            "not text"),
+    "lone-surrogate-label": (b'{"btuf_tree": 1, "name": "x", "mode": "expert", "root": {"kind": "sequence", "id": "n1", '
+                             b'"label": "\\udfff", "children": [{"kind": "action", "id": "n2", "skill": "Idler"}]}}',
+                             "label of node n1 holds characters that are not text"),
+    "utf16-without-bom": ("btuf_tree: 1\nname: x\n".encode("utf-16-le"), "UTF-16 text without a byte-order mark"),
+    "broken-utf16": (b"\xff\xfe" + "name: x".encode("utf-16-le") + b"\x00\xd8", "UTF-16 text with a broken character"),
 }
 
 
@@ -105,6 +122,78 @@ def test_hostile_input_gives_one_clear_error(case, registry):
     raw, pattern = HOSTILE[case]
     with pytest.raises(TreeFileError, match=pattern):
         files.loads(raw, registry)
+
+
+def test_next_id_that_would_overflow_after_an_edit_is_refused(phase1, registry):
+    # Issue 15: `next_id: 1000000000` passed check, and one edit later the session could not be reopened.
+    data = _dict(phase1)
+    data["next_id"] = 1_000_000_000
+    with pytest.raises(TreeFileError, match="numbered up to 1,000,000"):
+        files.loads(json.dumps(data), registry)
+    data["next_id"] = 1_000_000
+    assert files.loads(json.dumps(data), registry).next_id == 1_000_000
+
+
+def test_a_node_id_numbered_past_the_bound_is_refused(phase1, registry):
+    text = json.dumps(_dict(phase1)).replace('"id": "n1"', '"id": "n' + "9" * 60 + '"', 1)
+    with pytest.raises(TreeFileError, match="node numbers go past"):
+        files.loads(text, registry)
+
+
+@pytest.mark.parametrize("codec", ["utf-16", "utf-16-be", "utf-32"])
+def test_text_with_a_byte_order_mark_is_read(phase2, registry, codec):
+    # Issue 15: UTF-16 was reported as "binary".
+    raw = files.dumps(phase2).encode(codec)
+    if codec == "utf-16-be":
+        raw = b"\xfe\xff" + raw
+    assert files.loads(raw, registry) == phase2
+
+
+def test_check_and_check_json_agree_on_a_lone_surrogate(tmp_path, registry):
+    # Issue 15: `check` crashed while `check --json` said ok; both call files.load, which now refuses it.
+    path = tmp_path / "t.json"
+    path.write_text('{"btuf_tree": 1, "name": "\\ud800", "root": {"kind": "action", "id": "n1", "skill": "Idler"}}')
+    with pytest.raises(TreeFileError, match="not text"):
+        files.load(path, registry)
+
+
+def test_save_writes_only_regular_files(phase1, tmp_path):
+    # Issue 15: `--out` onto a device node replaced the node; a symlink's target was overwritten.
+    victim = tmp_path / "victim.yaml"
+    victim.write_text("theirs")
+    (tmp_path / "link.yaml").symlink_to(victim)
+    with pytest.raises(TreeFileError, match="Could not save .*symbolic link"):
+        files.save(phase1, tmp_path / "link.yaml")
+    assert victim.read_text() == "theirs"
+    os.mkfifo(tmp_path / "fifo.yaml")
+    with pytest.raises(TreeFileError, match="FIFO"):
+        files.save(phase1, tmp_path / "fifo.yaml")
+    (tmp_path / "dir.yaml").mkdir()
+    with pytest.raises(TreeFileError, match="a folder"):
+        files.save(phase1, tmp_path / "dir.yaml")
+    (tmp_path / "somefile").write_text("x")
+    with pytest.raises(TreeFileError, match="is a file, not a folder"):
+        files.save(phase1, tmp_path / "somefile" / "t.yaml")
+    assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
+
+
+def test_save_never_backs_up_through_a_link(phase1, phase2, tmp_path):
+    victim = tmp_path / "victim"
+    victim.write_text("theirs")
+    path = files.save(phase1, tmp_path / "task.yaml")
+    (tmp_path / "task.yaml.bak").symlink_to(victim)
+    with pytest.raises(TreeFileError, match="symbolic link"):
+        files.save(phase2, path)
+    assert victim.read_text() == "theirs" and files.load(path) == phase1
+
+
+def test_a_full_disk_is_a_message(phase1, tmp_path, monkeypatch):
+    def full(fd, data):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os, "write", full)
+    with pytest.raises(TreeFileError, match="Could not save .*: no space left on the disk"):
+        files.save(phase1, tmp_path / "t.yaml")
 
 
 def test_unknown_skill_is_named_with_a_suggestion(phase1, registry):

@@ -4,6 +4,8 @@ The history is a list of trees and a cursor. One spoken phrase — even a
 compound one ("free the arm, reach the object and grasp it") — is one entry,
 so it undoes as one step. With a `Journal`, every change is on disk before
 the method returns, and `History.recover` rebuilds the session after a crash.
+A change is journaled only if it can be read back (`files.check_storable`),
+so a session can always be reopened.
 """
 
 from __future__ import annotations
@@ -11,8 +13,8 @@ from __future__ import annotations
 from typing import Sequence
 
 from .edits import Applied, apply_all
-from .errors import HistoryError
-from .files import tree_from_dict, tree_to_dict
+from .errors import HistoryError, JournalDamaged, TreeFileError
+from .files import check_storable, tree_from_dict, tree_to_dict
 from .journal import Journal
 from .model import Tree
 from .registry import SkillRegistry
@@ -26,29 +28,46 @@ class History:
         self._labels: list[str] = ["start"]
         self._cursor = 0
         self._journal = journal
-        if journal is not None and not journal.records:
+        if journal is not None and not journal.records and not journal.read_only:
             journal.append({"op": "start", "tree": tree_to_dict(tree)})
 
     @classmethod
     def recover(cls, journal: Journal, fallback: Tree) -> "History":
-        """Rebuild a session from its journal (or start from `fallback`)."""
+        """Rebuild a session from its journal (or start from `fallback`).
+
+        A record whose tree does not load raises `JournalDamaged` naming its
+        line; the journal is left as it is (see `journal.repair`).
+        """
         history = cls(fallback, None)
-        for record in journal.records:
-            op = record.get("op")
+        for line, record in zip(journal.lines, journal.records):
+            op = record["op"]  # the journal checked each record's shape when it read it
             if op in ("start", "commit"):
-                tree = tree_from_dict(record["tree"], source="the session journal")
+                try:
+                    tree = tree_from_dict(record["tree"], source="the tree")
+                except TreeFileError as exc:
+                    raise JournalDamaged(
+                        f"The session journal {journal.path} is damaged at line {line}: {exc.message} "
+                        "Nothing was changed. Repairing it (btuf session repair) keeps every intact record "
+                        "and moves the damaged file aside.",
+                        journal.path, line, exc.message,
+                    ) from None
                 if op == "start":
                     history._trees, history._labels, history._cursor = [tree], ["start"], 0
                 else:
-                    history._push(tree, str(record.get("label", "")))
+                    history._push(tree, record.get("label", ""))
             elif op == "undo":
-                history._move(-int(record.get("steps", 1)))
+                history._move(-record.get("steps", 1))
             elif op == "redo":
-                history._move(int(record.get("steps", 1)))
+                history._move(record.get("steps", 1))
         history._journal = journal
-        if not journal.records:
+        if not journal.records and not journal.read_only:
             journal.append({"op": "start", "tree": tree_to_dict(fallback)})
         return history
+
+    def close(self) -> None:
+        """Close the journal, if any (the history stays readable)."""
+        if self._journal is not None:
+            self._journal.close()
 
     @property
     def current(self) -> Tree:
@@ -65,6 +84,7 @@ class History:
     def commit(self, tree: Tree, label: str = "") -> Tree:
         """Make `tree` current as one undo step; anything redoable is dropped."""
         if self._journal is not None:
+            check_storable(tree)  # never journal what could not be read back
             self._journal.append({"op": "commit", "label": label, "tree": tree_to_dict(tree)})
         self._push(tree, label)
         return tree

@@ -1,71 +1,370 @@
-"""A crash-safe session journal: one JSON line per accepted change.
+"""A crash-safe session journal that never loses an acknowledged record.
 
-Each record is written, flushed and fsynced before the change is acknowledged,
-so after a crash (even kill -9) every acknowledged edit is on disk. A torn
-last line — a change that was never acknowledged — is dropped on reopening.
-Records carry the whole resulting tree, so replaying needs no registry and a
-journal written by one version of the grammar reads back the same.
+Each accepted change is one line, written, flushed and fsynced before the
+change is acknowledged, so after a crash (even kill -9) every acknowledged
+edit is on disk. A line carries a CRC32 of its record's exact bytes::
+
+    {"crc32":"1c291ca3","record":{"op":"commit","label":"...","tree":{...}}}
+
+so damage is told apart from a torn write:
+
+- a *torn last line* (no newline: the write was cut off, never acknowledged)
+  is dropped on reopening, and `Journal.dropped` says so;
+- a *damaged complete line* anywhere raises `JournalDamaged` naming the line,
+  and nothing is truncated or rewritten: `repair()` keeps every intact record,
+  moves the original aside (journal.jsonl.damaged-N) and writes the mended
+  journal atomically.
+
+Journals written before checksums (plain JSON lines) still read back; new
+records appended to them carry checksums. Records carry the whole resulting
+tree, so replaying needs no registry. The file is opened without following a
+symbolic link, and only if it is a regular file.
 """
 
 from __future__ import annotations
 
+import errno as _errno
 import json
 import os
+import re
+import stat
+import zlib
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .errors import BTUFError
+from .errors import BTUFError, JournalDamaged, SessionError, WriteFailed
+from .safe_files import fsync_folder, write_regular_file
 
-__all__ = ["Journal"]
+__all__ = ["Journal", "RepairReport", "check_record", "repair", "MAX_STEPS"]
+
+MAX_STEPS = 1_000_000  # undo/redo steps in one record; far more than any session holds
+_OPS = ("start", "commit", "undo", "redo")
+_FRAME = re.compile(rb'\{"crc32":"([0-9a-f]{8})","record":(.*)\}', re.DOTALL)
+_FRAME_START = b'{"crc32":'
+_NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
+_CLOEXEC = getattr(os, "O_CLOEXEC", 0)
+
+
+def check_record(record: Any) -> str | None:
+    """Why `record` is not a journal record BTUF writes, or None if it is one."""
+    if not isinstance(record, dict):
+        return "it is not a record"
+    op = record.get("op")
+    if op not in _OPS:
+        return f"it has no known operation (op is {_short(op)})"
+    if op in ("start", "commit"):
+        if not isinstance(record.get("tree"), dict):
+            return f"the {op} record holds no tree"
+        if not isinstance(record.get("label", ""), str):
+            return f"the {op} record's label is not text"
+    else:
+        steps = record.get("steps", 1)
+        if isinstance(steps, bool) or not isinstance(steps, int) or not 1 <= steps <= MAX_STEPS:
+            return f"the {op} record's steps should be a whole number from 1 to {MAX_STEPS:,}, not {_short(steps)}"
+    return None
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _no_constants(name: str) -> Any:
+    raise ValueError(f"{name} is not a number BTUF writes")
+
+
+def _frame(record: dict[str, Any]) -> bytes:
+    """One checksummed line; refuses (ValueError) what could not be read back."""
+    reason = check_record(record)
+    if reason is not None:
+        raise ValueError(f"not a journal record: {reason}")
+    body = json.dumps(record, ensure_ascii=False, separators=(",", ":"), allow_nan=False).encode("utf-8")
+    return b'{"crc32":"%08x","record":%s}\n' % (zlib.crc32(body), body)
+
+
+def _decode(chunk: bytes, framed_before: bool) -> tuple[dict[str, Any] | None, bool, str]:
+    """(record, framed, why-not) for one line without its newline."""
+    framed = chunk.startswith(_FRAME_START)
+    if framed:
+        match = _FRAME.fullmatch(chunk)
+        if match is None:
+            return None, True, "the line is not a checksummed record"
+        body = match[2]
+        if zlib.crc32(body) != int(match[1], 16):
+            return None, True, "its checksum does not match (the line was changed or damaged)"
+    elif framed_before:
+        return None, False, "it has no checksum, though the records before it have one"
+    else:
+        body = chunk  # written by a BTUF from before checksums
+    try:
+        record = json.loads(body, parse_constant=_no_constants)
+    except RecursionError:
+        return None, framed, "it is nested too deeply"
+    except ValueError as exc:  # also UnicodeDecodeError and integers past Python's digit limit
+        return None, framed, f"it is not valid JSON ({str(exc).split(':')[0]})"
+    reason = check_record(record)
+    if reason is not None:
+        return None, framed, reason
+    return record, framed, ""
+
+
+@dataclass
+class _Scan:
+    records: list[dict[str, Any]] = field(default_factory=list)
+    lines: list[int] = field(default_factory=list)
+    damaged: list[tuple[int, str]] = field(default_factory=list)
+    end: int = 0  # bytes that hold whole records
+    torn: int = 0  # bytes of a torn last record
+    needs_newline: bool = False  # a complete last record that lost only its newline
+
+
+def _scan(raw: bytes, *, lenient: bool, path: Path) -> _Scan:
+    """Read records; a damaged complete line raises (or, when `lenient`, is listed)."""
+    scan = _Scan()
+    pos, number, framed_before = 0, 0, False
+    while pos < len(raw):
+        number += 1
+        newline = raw.find(b"\n", pos)
+        chunk = raw[pos:] if newline < 0 else raw[pos:newline]
+        record, framed, reason = _decode(chunk, framed_before)
+        if newline < 0:  # the last line, cut off before its newline
+            if record is not None:
+                scan.records.append(record)
+                scan.lines.append(number)
+                scan.end, scan.needs_newline = len(raw), True
+            else:
+                scan.torn = len(raw) - pos
+            break
+        pos = newline + 1
+        if record is None:
+            if not lenient:
+                raise _damaged(path, number, reason)
+            scan.damaged.append((number, reason))
+            continue
+        framed_before = framed_before or framed
+        scan.records.append(record)
+        scan.lines.append(number)
+        scan.end = pos
+    return scan
+
+
+def _damaged(path: Path, line: int, reason: str) -> JournalDamaged:
+    return JournalDamaged(
+        f"The session journal {path} is damaged at line {line}: {reason}. Nothing was changed. "
+        "Repairing it (btuf session repair) keeps every intact record and moves the damaged file aside.",
+        path, line, reason,
+    )
+
+
+def _open(path: Path, flags: int) -> int:
+    try:
+        fd = os.open(path, flags | _NOFOLLOW | _CLOEXEC | getattr(os, "O_NONBLOCK", 0), 0o600)
+    except OSError as exc:
+        if exc.errno == _errno.ELOOP:
+            raise SessionError(
+                f"The session journal {path} is a symbolic link; BTUF does not follow links for its journals."
+            ) from None
+        raise SessionError(f"Cannot open the session journal {path}: {exc.strerror}.") from None
+    if not stat.S_ISREG(os.fstat(fd).st_mode):
+        os.close(fd)
+        raise SessionError(f"The session journal {path} is not a regular file.")
+    return fd
+
+
+def _read_all(fd: int) -> bytes:
+    chunks = []
+    while True:
+        chunk = os.read(fd, 1 << 20)
+        if not chunk:
+            return b"".join(chunks)
+        chunks.append(chunk)
 
 
 class Journal:
-    """Append-only JSON-lines file. Use `Journal.open(path)` to also read it back."""
+    """Append-only checksummed JSON lines. Use `Journal.open(path)`.
 
-    def __init__(self, path: str | os.PathLike[str], records: list[dict[str, Any]] | None = None) -> None:
-        self.path = Path(path)
-        self.records: list[dict[str, Any]] = records or []
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._handle = open(self.path, "ab")
+    `records` holds what was acknowledged before (and since); `lines` their
+    line numbers; `dropped` says, in words, if a torn last record was left out.
+    """
+
+    def __init__(self, path: Path, fd: int | None, records: list[dict[str, Any]], lines: list[int],
+                 size: int, dropped: str = "") -> None:
+        self.path = path
+        self.records = records
+        self.lines = lines
+        self.dropped = dropped
+        self.read_only = fd is None
+        self._fd = fd
+        self._size = size
 
     @classmethod
-    def open(cls, path: str | os.PathLike[str]) -> "Journal":
-        """Open (or create) a journal; `records` holds what was acknowledged before."""
+    def open(cls, path: str | os.PathLike[str], *, read_only: bool = False) -> "Journal":
+        """Open (or create) a journal and read it back; raises `JournalDamaged` for a damaged line.
+
+        `read_only` reads without creating, changing or appending anything.
+        """
         path = Path(path)
-        records: list[dict[str, Any]] = []
-        if path.exists():
-            good = 0
-            with open(path, "rb") as handle:
-                for line in handle:
-                    try:
-                        record = json.loads(line)
-                    except ValueError:
-                        break  # torn write: never acknowledged
-                    if not isinstance(record, dict) or not line.endswith(b"\n"):
-                        break
-                    records.append(record)
-                    good += len(line)
-            if good != path.stat().st_size:
-                with open(path, "r+b") as handle:
-                    handle.truncate(good)
-        return cls(path, records)
+        if read_only:
+            if not os.path.lexists(path):
+                return cls(path, None, [], [], 0)
+            fd = _open(path, os.O_RDONLY)
+            try:
+                scan = _scan(_read_all(fd), lenient=False, path=path)
+            finally:
+                os.close(fd)
+            return cls(path, None, scan.records, scan.lines, scan.end, _torn_note(scan.torn))
+        path.parent.mkdir(parents=True, exist_ok=True)
+        existed = os.path.lexists(path)
+        fd = _open(path, os.O_RDWR | os.O_CREAT | os.O_APPEND)
+        try:
+            scan = _scan(_read_all(fd), lenient=False, path=path)
+            if scan.torn:
+                os.ftruncate(fd, scan.end)  # only the unacknowledged bytes of the last write
+            if scan.needs_newline:
+                os.write(fd, b"\n")
+                scan.end += 1
+            if scan.torn or scan.needs_newline:
+                os.fsync(fd)
+            if not existed:
+                fsync_folder(path.parent)  # the new file's name must survive a crash too
+        except OSError as exc:
+            os.close(fd)
+            raise SessionError(f"Cannot open the session journal {path}: {exc.strerror}.") from None
+        except BaseException:
+            os.close(fd)
+            raise
+        return cls(path, fd, scan.records, scan.lines, scan.end, _torn_note(scan.torn))
 
     def append(self, record: dict[str, Any]) -> None:
-        """Write one record durably; returns only once it is on disk."""
-        line = json.dumps(record, ensure_ascii=False, separators=(",", ":")).encode("utf-8") + b"\n"
+        """Write one record durably; returns only once it is on disk, or raises and keeps nothing."""
+        if self.read_only:
+            raise SessionError("This session is open read-only, so changes cannot be kept.")
+        if self._fd is None:
+            raise SessionError(f"The session journal {self.path} is closed, so changes cannot be kept.")
         try:
-            self._handle.write(line)
-            self._handle.flush()
-            os.fsync(self._handle.fileno())
+            line = _frame(record)
+        except (ValueError, UnicodeEncodeError) as exc:
+            raise SessionError(f"That change cannot be written to the session journal: {exc}.") from None
+        try:
+            view = memoryview(line)
+            while view:
+                view = view[os.write(self._fd, view):]
+            os.fsync(self._fd)
         except OSError as exc:
-            raise BTUFError(f"Could not write the session journal {self.path}: {exc.strerror}.") from None
+            try:
+                os.ftruncate(self._fd, self._size)  # a half-written line must not sit before the next one
+            except OSError:
+                pass  # then it is a torn last line, dropped on reopening
+            reason = "no space left on the disk" if exc.errno == _errno.ENOSPC else exc.strerror
+            raise WriteFailed(f"Could not write the session journal {self.path}: {reason}; the change was not kept.",
+                              self.path, exc.errno) from None
+        self._size += len(line)
         self.records.append(record)
+        self.lines.append((self.lines[-1] if self.lines else 0) + 1)
 
     def close(self) -> None:
-        self._handle.close()
+        if self._fd is not None:
+            fd, self._fd = self._fd, None
+            os.close(fd)
 
     def __enter__(self) -> "Journal":
         return self
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _torn_note(torn: int) -> str:
+    if not torn:
+        return ""
+    return ("The last change in the session journal was cut off while it was being written, "
+            f"so it was never acknowledged; it was left out ({torn} bytes).")
+
+
+# -- repair -------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class RepairReport:
+    """What `repair` did: records kept, lines dropped (line, why), where the original went."""
+
+    kept: int
+    dropped: tuple[tuple[int, str], ...]
+    torn: bool
+    aside: Path | None
+
+    @property
+    def changed(self) -> bool:
+        return self.aside is not None
+
+
+def _tree_problem(record: dict[str, Any]) -> str | None:
+    if record["op"] not in ("start", "commit"):
+        return None
+    from .files import tree_from_dict  # here, not at the top: files is heavy and the journal is not
+
+    try:
+        tree_from_dict(record["tree"], source="the tree")
+    except BTUFError as exc:
+        return exc.message
+    return None
+
+
+def _move_aside(path: Path) -> Path:
+    """Keep the original under journal.jsonl.damaged-N (the first free N); never overwrites."""
+    for n in range(1, 10_000):
+        aside = path.with_name(f"{path.name}.damaged-{n}")
+        try:
+            os.link(path, aside, follow_symlinks=False)
+            return aside
+        except FileExistsError:
+            continue
+        except OSError:  # a filesystem without hard links: copy, still refusing to overwrite
+            try:
+                fd = os.open(aside, os.O_WRONLY | os.O_CREAT | os.O_EXCL | _NOFOLLOW | _CLOEXEC, 0o600)
+            except FileExistsError:
+                continue
+            try:
+                os.write(fd, path.read_bytes())
+                os.fsync(fd)
+            finally:
+                os.close(fd)
+            return aside
+    raise SessionError(f"There are too many damaged copies of {path} already.")
+
+
+def repair(path: str | os.PathLike[str], *, lock: bool = True) -> RepairReport:
+    """Mend a damaged journal: keep every intact record, move the original aside, write atomically.
+
+    A record is intact when its line is whole, its checksum matches and its
+    tree loads. With `lock`, the session folder is locked first, so a session
+    open in another BTUF is never repaired under it (`SessionLocked`).
+    """
+    from .lock import lock_session
+
+    path = Path(path)
+    held = lock_session(path.parent) if lock else None
+    try:
+        fd = _open(path, os.O_RDONLY)
+        try:
+            scan = _scan(_read_all(fd), lenient=True, path=path)
+        finally:
+            os.close(fd)
+        kept: list[dict[str, Any]] = []
+        dropped = list(scan.damaged)
+        for number, record in zip(scan.lines, scan.records):
+            problem = _tree_problem(record)
+            if problem is None:
+                kept.append(record)
+            else:
+                dropped.append((number, problem))
+        dropped.sort()
+        if not dropped and not scan.torn and not scan.needs_newline:
+            return RepairReport(len(kept), (), False, None)
+        aside = _move_aside(path)
+        write_regular_file(path, b"".join(_frame(r) for r in kept), mode=0o600)
+        return RepairReport(len(kept), tuple(dropped), bool(scan.torn), aside)
+    finally:
+        if held is not None:
+            held.release()

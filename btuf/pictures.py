@@ -5,27 +5,36 @@ Symbols follow the thesis (Fig. 3.8): → sequence, ? fallback, ⇉ parallel,
 and their step number, so "remove step 3" is obvious from the picture.
 Colours show the last run: green succeeded, red failed, yellow running,
 white not ticked.
+
+Pictures are drawn by piping DOT text through Graphviz into memory (pydot's
+own `create` leaves a temp folder behind when the process is killed) and
+written as regular files with `safe_files.write_regular_file`.
 """
 
 from __future__ import annotations
 
 import shutil
+import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping
 
 import pydot
 
+from .errors import OutputError, WriteRefused
 from .guided import addresses
 from .model import Kind, Node, Role, Tree
 from .registry import SkillRegistry
+from .safe_files import write_regular_file
 
-__all__ = ["SYMBOLS", "text_tree", "to_dot", "render", "Picture", "graphviz_available"]
+__all__ = ["SYMBOLS", "FORMATS", "text_tree", "to_dot", "render", "Picture", "graphviz_available"]
 
 SYMBOLS = {Kind.SEQUENCE: "→", Kind.FALLBACK: "?", Kind.PARALLEL: "⇉", Kind.INVERTER: "¬"}
 STATUS_MARKS = {"success": "✓", "failure": "✗", "running": "…"}
 STATUS_COLOURS = {"success": "#b7e4c7", "failure": "#f4a3a3", "running": "#ffe08a"}
 NOT_TICKED = "#ffffff"
+FORMATS = ("png", "svg")  # what `render` writes (and a .dot beside it)
+GRAPHVIZ_SECONDS = 60  # a tree of MAX_NODES lays out in a few seconds; past this, something is wrong
 ROLE_CAPTIONS = {
     Role.ROOT: "",
     Role.BEHAVIOUR: "",
@@ -141,25 +150,43 @@ _warned_missing = False
 
 def render(tree: Tree, path: str | Path, registry: SkillRegistry | None = None,
            statuses: Mapping[str, str] | None = None) -> Picture:
-    """Write PATH (.png or .svg) and PATH's .dot beside it.
+    """Write PATH (.png or .svg; no suffix means .png) and PATH's .dot beside it.
 
     Without Graphviz only the .dot is written, and `note` says — once per
-    process — how to get pictures.
+    process — how to get pictures. Raises `OutputError` (never a crash) for
+    another format, a parent that is a file, a link or device at PATH, or a
+    full disk.
     """
     global _warned_missing
     path = Path(path)
     fmt = path.suffix.lstrip(".").lower() or "png"
-    if fmt not in ("png", "svg"):
-        raise ValueError("pictures are .png or .svg")
-    path.parent.mkdir(parents=True, exist_ok=True)
+    if fmt not in FORMATS:
+        raise WriteRefused(
+            f"BTUF draws pictures as {' or '.join('.' + f for f in FORMATS)}, not .{fmt}: give a name such as "
+            f"{path.with_suffix('.png').name}."
+        )
     graph = to_dot(tree, registry, statuses)
+    dot_text = graph.to_string()
     dot_path = path.with_suffix(".dot")
-    dot_path.write_text(graph.to_string(), encoding="utf-8")
+    write_regular_file(dot_path, dot_text.encode("utf-8"))
     if not graphviz_available():
         note = ""
         if not _warned_missing:
             _warned_missing = True
             note = "Graphviz is not installed, so I wrote only the .dot file. To get pictures: sudo apt-get install graphviz"
         return Picture(dot_path, None, note)
-    graph.write(str(path), format=fmt, prog="dot")
+    write_regular_file(path, _draw(dot_text, fmt))
     return Picture(dot_path, path)
+
+
+def _draw(dot_text: str, fmt: str) -> bytes:
+    """Graphviz's picture of `dot_text`, in memory: no temp files."""
+    try:
+        done = subprocess.run(["dot", f"-T{fmt}"], input=dot_text.encode("utf-8"), capture_output=True,
+                              timeout=GRAPHVIZ_SECONDS, check=False)
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        raise OutputError(f"Graphviz could not draw the tree: {exc}.") from None
+    if done.returncode != 0 or not done.stdout:
+        detail = done.stderr.decode("utf-8", "replace").strip().splitlines()
+        raise OutputError(f"Graphviz could not draw the tree: {detail[0] if detail else f'exit {done.returncode}'}.")
+    return done.stdout

@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import os
 import shutil
+import tempfile
 
+import pydot.core as pydot_core
 import pytest
 
-from btuf import render, text_tree, to_dot
+from btuf import BTUFError, render, text_tree, to_dot
+from btuf.errors import WriteFailed
 import btuf.pictures as render_module
 
 
@@ -52,3 +56,51 @@ def test_without_graphviz_writes_dot_and_says_so_once(phase1, registry, tmp_path
     assert first.image is None and first.dot.exists()
     assert "apt-get install graphviz" in first.note
     assert second.note == ""
+
+
+@pytest.mark.parametrize("name", ["x.jpg", "x.gif", "x.bmp", "x.pdf"])
+def test_other_formats_name_the_ones_btuf_writes(phase1, registry, tmp_path, name):
+    # Issue 15: `--picture x.jpg` or `x.gif` crashed (exit 70).
+    with pytest.raises(BTUFError, match=r"as \.png or \.svg, not \.(jpg|gif|bmp|pdf)"):
+        render(phase1, tmp_path / name, registry)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_parent_that_is_a_file_is_a_message(phase1, registry, tmp_path):
+    # Issue 15: `--picture somefile/x.png` crashed.
+    (tmp_path / "somefile").write_text("x")
+    with pytest.raises(BTUFError, match="is a file, not a folder"):
+        render(phase1, tmp_path / "somefile" / "x.png", registry)
+
+
+def test_a_picture_never_writes_through_a_link(phase1, registry, tmp_path):
+    victim = tmp_path / "victim"
+    victim.write_text("theirs")
+    (tmp_path / "tree.dot").symlink_to(victim)
+    with pytest.raises(BTUFError, match="symbolic link"):
+        render(phase1, tmp_path / "tree.png", registry)
+    assert victim.read_text() == "theirs"
+
+
+def test_a_full_disk_is_a_message_not_a_crash(phase1, registry, tmp_path, monkeypatch):
+    # Issue 15: a full disk killed the chat on the picture write.
+    def full(fd, data):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os, "write", full)
+    with pytest.raises(WriteFailed, match="no space left on the disk"):
+        render(phase1, tmp_path / "tree.png", registry)
+
+
+@pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz is not installed")
+def test_no_temp_files_are_made(phase1, registry, tmp_path, monkeypatch):
+    # Issue 15: pydot's temp files were left behind; pictures are now drawn in memory.
+    def no_temp(*args, **kwargs):
+        raise AssertionError("render made a temp file")
+
+    monkeypatch.setattr(pydot_core.tempfile, "TemporaryDirectory", no_temp)
+    monkeypatch.setattr(pydot_core.tempfile, "NamedTemporaryFile", no_temp)
+    monkeypatch.setattr(tempfile, "mkstemp", no_temp)
+    picture = render(phase1, tmp_path / "tree.svg", registry)
+    assert picture.image.read_bytes().startswith(b"<?xml")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["tree.dot", "tree.svg"]

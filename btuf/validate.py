@@ -6,12 +6,14 @@ otherwise by its id and path.
 
 from __future__ import annotations
 
-from .errors import InvalidTree, UnknownSkill
-from .guided import addresses, with_article
+from typing import Callable
+
+from .errors import BTUFError, InvalidTree, UnknownSkill
+from .guided import addresses, behaviours, goal_conditions, steps_node, with_article
 from .model import DECORATORS, LEAVES, Kind, Mode, Node, Role, Tree
 from .registry import SkillRegistry
 
-__all__ = ["MAX_DEPTH", "MAX_NODES", "check_tree", "check_shape", "check_guided", "check_skills"]
+__all__ = ["MAX_DEPTH", "MAX_NODES", "check_tree", "check_shape", "check_guided", "check_skills", "tree_warnings"]
 
 MAX_DEPTH = 48
 MAX_NODES = 5000
@@ -145,3 +147,39 @@ def check_tree(tree: Tree, registry: SkillRegistry | None = None) -> None:
         check_guided(tree)
     if registry is not None:
         check_skills(tree, registry)
+
+
+def tree_warnings(tree: Tree, registry: SkillRegistry | None = None,
+                  holds_at_start: Callable[[str], bool] | None = None) -> list[str]:
+    """What is allowed but probably not meant: a behaviour with no steps, a goal already met.
+
+    `holds_at_start(condition_id)` says whether a condition holds in the
+    scenario's starting world (the caller builds that world; the core has
+    none). Without it, only what the tree alone shows is reported.
+    """
+    def say(skill: str | None) -> str:
+        return registry.name(skill) if registry is not None and skill in registry else str(skill)
+
+    try:
+        found = behaviours(tree)
+    except BTUFError:  # an expert tree: it does nothing if it has no actions besides the resets
+        if not any(n.kind is Kind.ACTION and n.role is not Role.RESET for n in tree.nodes()):
+            return ["The tree has no actions, so running it does nothing."]
+        return []
+    warnings: list[str] = []
+    for index, beh in enumerate(found):
+        whose = "The tree" if index == 0 else f"Alternative {index}"
+        try:
+            steps = steps_node(beh).children
+            goals = goal_conditions(beh)
+        except BTUFError:
+            continue
+        if not steps:
+            warnings.append(f"{whose} has no steps, so running it does nothing.")
+        if holds_at_start is not None and goals and all(holds_at_start(str(c.skill)) for c in goals):
+            met = " and ".join(f"'{say(c.skill)}'" for c in goals)
+            warnings.append(
+                f"{whose}'s goal ({met}) already holds at the start, so its steps are skipped "
+                "and a run succeeds without doing anything."
+            )
+    return warnings

@@ -10,40 +10,56 @@ from .errors import (
     BTUFError,
     EditError,
     HistoryError,
+    InvalidName,
     InvalidTree,
+    JournalDamaged,
+    NameTaken,
     NoSuchTarget,
+    OutputError,
     RunError,
+    SessionError,
+    SessionLocked,
     StoreError,
     TreeFileError,
     UnknownSkill,
+    WriteFailed,
+    WriteRefused,
     WrongSkillKind,
 )
 from .execution import NullWorld, RunReport, Runner, build
 from .expert import AddNode, MoveNode, RemoveNode, Unwrap, Wrap
 from .files import dumps, load, loads, save
 from .history import History
-from .journal import Journal
-from .model import Kind, Mode, Node, Role, Tree, new_tree
+from .journal import Journal, repair
+from .lock import SessionLock, lock_session
+from .model import MAX_NAME_LENGTH, Kind, Mode, Node, Role, Tree, check_tree_name, new_tree
+from .names import printable, session_folder, session_name
+from .owned import OwnedFolder
 from .registry import SkillKind, SkillRegistry, SkillSpec
 from .pictures import render, text_tree, to_dot
+from .safe_files import write_crash_log, write_regular_file
 from .store import TreeStore
 from .targets import After, Alternative, Before, Condition, Index, Last, Named, NodeRef, Step
-from .validate import check_tree
+from .validate import check_tree, tree_warnings
 
 __version__ = "0.1.0"
 
 __all__ = [
     # model
-    "Tree", "Node", "Kind", "Role", "Mode", "new_tree",
+    "Tree", "Node", "Kind", "Role", "Mode", "new_tree", "check_tree_name", "MAX_NAME_LENGTH",
     # edits and where they go
     "AddAction", "AddCondition", "AddChain", "Remove", "Move", "AddAlternative", "Applied", "apply", "apply_all",
     "AddNode", "Wrap", "Unwrap", "MoveNode", "RemoveNode",
     "Step", "Condition", "Alternative", "Named", "Last", "NodeRef", "Index", "Before", "After",
     # sessions and files
-    "History", "Journal", "TreeStore", "load", "loads", "save", "dumps", "check_tree",
+    "History", "Journal", "repair", "lock_session", "SessionLock", "TreeStore", "load", "loads", "save", "dumps",
+    "check_tree", "tree_warnings",
+    # safe files and names
+    "OwnedFolder", "write_regular_file", "write_crash_log", "session_name", "session_folder", "printable",
     # skills, pictures, runs
     "SkillRegistry", "SkillSpec", "SkillKind", "render", "text_tree", "to_dot", "Runner", "RunReport", "NullWorld", "build",
     # errors
     "BTUFError", "EditError", "NoSuchTarget", "AmbiguousTarget", "WrongSkillKind", "UnknownSkill", "InvalidTree",
-    "TreeFileError", "HistoryError", "StoreError", "RunError",
+    "TreeFileError", "HistoryError", "StoreError", "NameTaken", "InvalidName", "SessionError", "SessionLocked",
+    "JournalDamaged", "OutputError", "WriteRefused", "WriteFailed", "RunError",
 ]

@@ -4,6 +4,7 @@ The core knows nothing of PyBullet, audio or the command line: the robot side
 lives in `skills`, the language side in `dialogue`, the command in `btuf_cli`.
 """
 
+from .btcpp import from_xml, models_xml, to_xml
 from .edits import AddAction, AddAlternative, AddChain, AddCondition, Applied, Move, Remove, apply, apply_all
 from .errors import (
     AmbiguousTarget,
@@ -17,6 +18,7 @@ from .errors import (
     TreeFileError,
     UnknownSkill,
     WrongSkillKind,
+    XMLTreeError,
 )
 from .execution import NullWorld, RunReport, Runner, build
 from .expert import AddNode, MoveNode, RemoveNode, Unwrap, Wrap
@@ -41,9 +43,11 @@ __all__ = [
     "Step", "Condition", "Alternative", "Named", "Last", "NodeRef", "Index", "Before", "After",
     # sessions and files
     "History", "Journal", "TreeStore", "load", "loads", "save", "dumps", "check_tree",
+    # BehaviorTree.CPP v4 XML
+    "to_xml", "from_xml", "models_xml",
     # skills, pictures, runs
     "SkillRegistry", "SkillSpec", "SkillKind", "render", "text_tree", "to_dot", "Runner", "RunReport", "NullWorld", "build",
     # errors
     "BTUFError", "EditError", "NoSuchTarget", "AmbiguousTarget", "WrongSkillKind", "UnknownSkill", "InvalidTree",
-    "TreeFileError", "HistoryError", "StoreError", "RunError",
+    "TreeFileError", "XMLTreeError", "HistoryError", "StoreError", "RunError",
 ]

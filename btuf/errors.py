@@ -17,6 +17,7 @@ __all__ = [
     "UnknownSkill",
     "InvalidTree",
     "TreeFileError",
+    "XMLTreeError",
     "HistoryError",
     "StoreError",
     "RunError",
@@ -69,6 +70,19 @@ class InvalidTree(BTUFError):
 
 class TreeFileError(BTUFError):
     """A tree file could not be read; nothing was loaded."""
+
+
+class XMLTreeError(TreeFileError):
+    """BehaviorTree.CPP XML could not be read or written; nothing was loaded.
+
+    `node_path` says where in the XML (``MainTree/Sequence[steps]/Foo``, line
+    when known); `suggestions` are close node types for an unknown one.
+    """
+
+    def __init__(self, message: str, node_path: str | None = None, suggestions: tuple[str, ...] = ()) -> None:
+        super().__init__(message)
+        self.node_path = node_path
+        self.suggestions = suggestions
 
 
 class HistoryError(BTUFError):

@@ -80,5 +80,5 @@ def parse_xml(text: str | bytes, source: str, *, max_bytes: int, max_depth: int)
         line, column = getattr(exc, "position", (0, 0))
         reason = str(exc).split(":")[0]
         raise XMLTreeError(f"{source} is not well-formed XML (line {line}, column {column + 1}): {reason}.") from None
-    except (ValueError, UnicodeError) as exc:
+    except (ValueError, UnicodeError, LookupError) as exc:  # LookupError: an unknown encoding="..."
         raise XMLTreeError(f"{source} could not be read as XML: {show(str(exc), 80)}.") from None

@@ -28,8 +28,8 @@ from .btcpp_names import (
 from .errors import TreeFileError, XMLTreeError
 from .execution import is_reactive
 from .files import tree_from_dict, tree_to_dict
-from .model import IdSource, Kind, Mode, Node, Role, Tree
 from .guided import with_article
+from .model import IdSource, Kind, Mode, Node, Role, Tree
 from .registry import SkillRegistry
 from .safe_xml import parse_xml, show as _show
 from .validate import MAX_DEPTH, MAX_NODES

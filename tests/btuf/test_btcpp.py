@@ -123,12 +123,14 @@ def test_parallel_inverter_and_empty_composites_map_as_the_table_says():
     tree = Tree("shapes", root, Mode.EXPERT, next_id=11)
     xml = to_xml(tree, REGISTRY)
     model = ET.fromstring(xml).find("BehaviorTree/Sequence")
-    parallel_all, parallel_one, inverter, empty_fallback, empty_parallel = list(model)
-    assert (parallel_all.tag, parallel_all.get("success_count"), parallel_all.get("failure_count")) == ("Parallel", "-1", "1")
-    assert (parallel_one.tag, parallel_one.get("success_count"), parallel_one.get("failure_count")) == ("Parallel", "1", "1")
-    assert inverter.tag == "Inverter"
-    assert (empty_fallback.tag, empty_fallback.get("_btuf_kind"), empty_fallback.get("name")) == ("AlwaysFailure", "fallback", "nothing")
-    assert (empty_parallel.tag, empty_parallel.get("_btuf_kind"), empty_parallel.get("_btuf_policy")) == ("AlwaysSuccess", "parallel", "one")
+    seen = [(e.tag, {k: v for k, v in e.attrib.items() if k != "_btuf_id"}) for e in model]
+    assert seen == [
+        ("Parallel", {"success_count": "-1", "failure_count": "1"}),
+        ("Parallel", {"success_count": "1", "failure_count": "1"}),
+        ("Inverter", {}),
+        ("AlwaysFailure", {"name": "nothing", "_btuf_kind": "fallback"}),  # an empty fallback fails
+        ("AlwaysSuccess", {"_btuf_kind": "parallel", "_btuf_policy": "one"}),  # an empty parallel succeeds
+    ]
     assert from_xml(xml, REGISTRY) == tree
 
 
@@ -380,8 +382,8 @@ def test_a_selector_from_py_trees_is_pointed_to_fallback():
 def test_random_bytes_raise_only_xml_tree_errors(raw):
     try:
         from_xml(raw, REGISTRY)
-    except XMLTreeError:
-        pass
+    except XMLTreeError as exc:
+        assert "\n" not in exc.message
 
 
 @given(st.lists(edits, max_size=12), st.integers(0, 4000), st.integers(0, 255))
@@ -390,8 +392,8 @@ def test_damaged_exports_raise_only_xml_tree_errors(sequence, cut, byte):
     for damaged in (xml[:cut], xml[:cut] + bytes([byte]) + xml[cut + 1:]):
         try:
             from_xml(damaged, REGISTRY)
-        except XMLTreeError:
-            pass
+        except XMLTreeError as exc:
+            assert "\n" not in exc.message
 
 
 def test_the_size_limit_is_checked_before_parsing():

@@ -24,7 +24,7 @@ all checks re-ticks them every tick.
 
 Import also reads `<Action ID="S">`, `<Condition ID="S">`, `<Control ID=...>`
 and `<Decorator ID=...>`; inlines `<SubTree ID="T"/>`; and reads a foreign
-`AlwaysSuccess`/`AlwaysFailure` as an empty sequence/fallback. A foreign
+`AlwaysSuccess`/`AlwaysFailure` as an empty sequence/fallback. An imported
 `Sequence`/`Fallback` (or Reactive one) whose memory differs from what BTUF
 would run is refused, unless the difference cannot show (no child after the
 first can be RUNNING).

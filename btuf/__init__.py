@@ -4,6 +4,7 @@ The core knows nothing of PyBullet, audio or the command line: the robot side
 lives in `skills`, the language side in `dialogue`, the command in `btuf_cli`.
 """
 
+from .btcpp import from_xml, models_xml, to_xml
 from .edits import AddAction, AddAlternative, AddChain, AddCondition, Applied, Move, Remove, apply, apply_all
 from .errors import (
     AmbiguousTarget,
@@ -25,6 +26,7 @@ from .errors import (
     WriteFailed,
     WriteRefused,
     WrongSkillKind,
+    XMLTreeError,
 )
 from .execution import NullWorld, RunReport, Runner, build
 from .expert import AddNode, MoveNode, RemoveNode, Unwrap, Wrap
@@ -56,10 +58,12 @@ __all__ = [
     "check_tree", "tree_warnings",
     # safe files and names
     "OwnedFolder", "write_regular_file", "write_crash_log", "session_name", "session_folder", "printable",
+    # BehaviorTree.CPP v4 XML
+    "to_xml", "from_xml", "models_xml",
     # skills, pictures, runs
     "SkillRegistry", "SkillSpec", "SkillKind", "render", "text_tree", "to_dot", "Runner", "RunReport", "NullWorld", "build",
     # errors
     "BTUFError", "EditError", "NoSuchTarget", "AmbiguousTarget", "WrongSkillKind", "UnknownSkill", "InvalidTree",
-    "TreeFileError", "HistoryError", "StoreError", "NameTaken", "InvalidName", "SessionError", "SessionLocked",
-    "JournalDamaged", "OutputError", "WriteRefused", "WriteFailed", "RunError",
+    "TreeFileError", "XMLTreeError", "HistoryError", "StoreError", "NameTaken", "InvalidName", "SessionError",
+    "SessionLocked", "JournalDamaged", "OutputError", "WriteRefused", "WriteFailed", "RunError",
 ]

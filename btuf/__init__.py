@@ -4,6 +4,7 @@ The core knows nothing of PyBullet, audio or the command line: the robot side
 lives in `skills`, the language side in `dialogue`, the command in `btuf_cli`.
 """
 
+from .diff import NodeChange, TreeDiff, diff
 from .edits import AddAction, AddAlternative, AddChain, AddCondition, Applied, Move, Remove, apply, apply_all
 from .errors import (
     AmbiguousTarget,
@@ -27,6 +28,7 @@ from .model import Kind, Mode, Node, Role, Tree, new_tree
 from .registry import SkillKind, SkillRegistry, SkillSpec
 from .pictures import render, text_tree, to_dot
 from .store import TreeStore
+from .teaching_history import Change, RunSummary, TeachingHistory, run_record
 from .targets import After, Alternative, Before, Condition, Index, Last, Named, NodeRef, Step
 from .validate import check_tree
 
@@ -41,6 +43,8 @@ __all__ = [
     "Step", "Condition", "Alternative", "Named", "Last", "NodeRef", "Index", "Before", "After",
     # sessions and files
     "History", "Journal", "TreeStore", "load", "loads", "save", "dumps", "check_tree",
+    # what changed, and why
+    "diff", "TreeDiff", "NodeChange", "TeachingHistory", "Change", "RunSummary", "run_record",
     # skills, pictures, runs
     "SkillRegistry", "SkillSpec", "SkillKind", "render", "text_tree", "to_dot", "Runner", "RunReport", "NullWorld", "build",
     # errors

@@ -4,6 +4,7 @@ The core knows nothing of PyBullet, audio or the command line: the robot side
 lives in `skills`, the language side in `dialogue`, the command in `btuf_cli`.
 """
 
+from .bundle import Bundle, BundleError, MissingSkills, Provenance, make_bundle, read_bundle, read_bundle_file
 from .diff import NodeChange, TreeDiff, diff
 from .edits import AddAction, AddAlternative, AddChain, AddCondition, Applied, Move, Remove, apply, apply_all
 from .errors import (
@@ -45,9 +46,11 @@ __all__ = [
     "History", "Journal", "TreeStore", "load", "loads", "save", "dumps", "check_tree",
     # what changed, and why
     "diff", "TreeDiff", "NodeChange", "TeachingHistory", "Change", "RunSummary", "run_record",
+    # sharing
+    "make_bundle", "read_bundle", "read_bundle_file", "Bundle", "Provenance",
     # skills, pictures, runs
     "SkillRegistry", "SkillSpec", "SkillKind", "render", "text_tree", "to_dot", "Runner", "RunReport", "NullWorld", "build",
     # errors
     "BTUFError", "EditError", "NoSuchTarget", "AmbiguousTarget", "WrongSkillKind", "UnknownSkill", "InvalidTree",
-    "TreeFileError", "HistoryError", "StoreError", "RunError",
+    "TreeFileError", "HistoryError", "StoreError", "RunError", "BundleError", "MissingSkills",
 ]

@@ -278,7 +278,7 @@ def _first_twice(keys: list[Any]) -> Any:
 def _no_duplicate_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
     twice = _first_twice([k for k, _ in pairs])
     if twice is not None:
-        raise ValueError(f"the key '{twice}' is given twice")
+        raise ValueError(f"it has the key '{twice}' twice in one object")
     return dict(pairs)
 
 
@@ -315,19 +315,30 @@ def _parse(raw: bytes | str, source: str) -> Any:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise BundleError(f"{source} is not UTF-8 text (bad byte at position {exc.start}).") from None
-    stripped = text.lstrip()
     try:
-        if stripped.startswith(("{", "[")):
-            if _json_depth(stripped) > 2 * MAX_DEPTH + 4:
-                raise BundleError(f"{source} is nested too deeply (more than {MAX_DEPTH} levels of nodes).")
-            return json.loads(stripped, object_pairs_hook=_no_duplicate_keys, parse_constant=_no_constants)
+        return _plain_data(text, source)
+    except BTUFError as exc:  # the tree files' own refusals, said about the bundle
+        raise BundleError(exc.message) from None
+
+
+def _plain_data(text: str, source: str) -> Any:
+    """JSON or YAML text to plain data: the tree files' parsers, refusing a key given twice.
+
+    When `btuf.safe_parse` (the safety branch) lands, this is its
+    `parse_text(text, source, max_depth=2 * MAX_DEPTH + 4, max_nodes=MAX_NODES)`,
+    which refuses repeated keys itself, and the helpers above it go.
+    """
+    stripped = text.lstrip()
+    if not stripped.startswith(("{", "[")):
         data = _safe_yaml(text, source)
         twice = _yaml_duplicate_key(text)
         if twice is not None:
-            raise BundleError(f"{source} gives the key '{twice}' twice.")
+            raise BundleError(f"{source} has the key '{twice}' twice in one mapping.")
         return data
-    except BTUFError as exc:  # the tree files' own refusals, said about the bundle
-        raise BundleError(exc.message) from None
+    if _json_depth(stripped) > 2 * MAX_DEPTH + 4:
+        raise BundleError(f"{source} is nested too deeply (more than {MAX_DEPTH} levels of nodes).")
+    try:
+        return json.loads(stripped, object_pairs_hook=_no_duplicate_keys, parse_constant=_no_constants)
     except json.JSONDecodeError as exc:
         raise BundleError(f"{source} is not valid JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}.") from None
     except (ValueError, RecursionError) as exc:

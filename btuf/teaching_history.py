@@ -78,7 +78,7 @@ class RunSummary:
                 return f"succeeded, but from the start {where}{why}"
             return "succeeded from the start" if self.fresh_outcome == "success" else "succeeded"
         if self.outcome == "failure":
-            where = f"{self.failed_node} failed" if self.failed_node else "failed"
+            where = f"failed at {self.failed_node}" if self.failed_node else "failed"
             return f"{where}: {self.reason}" if self.reason else where
         return self.outcome
 

@@ -57,6 +57,7 @@ def test_the_fix_is_listed_against_the_failure(phase1, registry, tmp_path):
     assert history.last(5) == [right]
     text = "\n".join(history.describe())
     assert "1. 'remove the obstacle first' (heard: 'remove the obstacle first uh') (undone)" in text
+    assert "after a run that failed at step 2: I could not reach the object" in text
     assert "next run: succeeded from the start" in text
 
 

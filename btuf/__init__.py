@@ -5,6 +5,8 @@ lives in `skills`, the language side in `dialogue`, the command in `btuf_cli`.
 """
 
 from .btcpp import from_xml, models_xml, to_xml
+from .bundle import Bundle, BundleError, MissingSkills, Provenance, make_bundle, read_bundle, read_bundle_file
+from .diff import NodeChange, TreeDiff, diff
 from .edits import AddAction, AddAlternative, AddChain, AddCondition, Applied, Move, Remove, apply, apply_all
 from .errors import (
     AmbiguousTarget,
@@ -41,6 +43,7 @@ from .registry import SkillKind, SkillRegistry, SkillSpec
 from .pictures import render, text_tree, to_dot
 from .safe_files import write_crash_log, write_regular_file
 from .store import TreeStore
+from .teaching_history import Change, RunSummary, TeachingHistory, run_record
 from .targets import After, Alternative, Before, Condition, Index, Last, Named, NodeRef, Step
 from .validate import check_tree, tree_warnings
 
@@ -60,10 +63,15 @@ __all__ = [
     "OwnedFolder", "write_regular_file", "write_crash_log", "session_name", "session_folder", "printable",
     # BehaviorTree.CPP v4 XML
     "to_xml", "from_xml", "models_xml",
+    # what changed, and why
+    "diff", "TreeDiff", "NodeChange", "TeachingHistory", "Change", "RunSummary", "run_record",
+    # sharing
+    "make_bundle", "read_bundle", "read_bundle_file", "Bundle", "Provenance",
     # skills, pictures, runs
     "SkillRegistry", "SkillSpec", "SkillKind", "render", "text_tree", "to_dot", "Runner", "RunReport", "NullWorld", "build",
     # errors
     "BTUFError", "EditError", "NoSuchTarget", "AmbiguousTarget", "WrongSkillKind", "UnknownSkill", "InvalidTree",
     "TreeFileError", "XMLTreeError", "HistoryError", "StoreError", "NameTaken", "InvalidName", "SessionError",
-    "SessionLocked", "JournalDamaged", "OutputError", "WriteRefused", "WriteFailed", "RunError",
+    "SessionLocked", "JournalDamaged", "OutputError", "WriteRefused", "WriteFailed", "RunError", "BundleError",
+    "MissingSkills",
 ]

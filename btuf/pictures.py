@@ -20,7 +20,7 @@ from .guided import addresses
 from .model import Kind, Node, Role, Tree
 from .registry import SkillRegistry
 
-__all__ = ["SYMBOLS", "text_tree", "to_dot", "render", "Picture", "graphviz_available"]
+__all__ = ["SYMBOLS", "STATUS_COLOURS", "node_label", "text_tree", "to_dot", "render", "Picture", "graphviz_available"]
 
 SYMBOLS = {Kind.SEQUENCE: "→", Kind.FALLBACK: "?", Kind.PARALLEL: "⇉", Kind.INVERTER: "¬"}
 STATUS_MARKS = {"success": "✓", "failure": "✗", "running": "…"}
@@ -70,6 +70,16 @@ def _composite_text(node: Node) -> str:
     if node.kind is Kind.PARALLEL:
         caption = f"{caption} ({node.policy})".strip()
     return f"{symbol} {caption}".rstrip()
+
+
+def node_label(node: Node, address: str | None, registry: SkillRegistry | None = None) -> str:
+    """What a person sees for one node: its step number, symbol or spoken name."""
+    if node.is_leaf:
+        number = _number(address) or _goal_number(address)
+        text = _leaf_text(node, registry)
+        return f"{number} {text}" if number else text
+    number = _number(address)
+    return f"{number} {_composite_text(node)}" if number else _composite_text(node)
 
 
 def text_tree(tree: Tree, registry: SkillRegistry | None = None, statuses: Mapping[str, str] | None = None) -> str:

@@ -1,0 +1,148 @@
+"""The live page's server: loopback only, a random token in every path.
+
+`ThreadingHTTPServer` from the standard library, one thread per connection.
+The page at `/TOKEN/` opens `/TOKEN/events`, a Server-Sent Events stream that
+sends the whole state whenever it changes (a state is a few kilobytes, so
+sending it whole keeps every tab and every reconnect simply right). The
+browser's own SSE retry reconnects a page left open while BTUF restarts.
+Nothing is served from disk by a path the browser gives: the page's three
+files are read once from the package, by name.
+"""
+
+from __future__ import annotations
+
+import hmac
+import json
+import secrets
+import threading
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from importlib import resources
+
+from .state import LiveState
+
+__all__ = ["LiveServer"]
+
+_PAGE_FILES = {"": ("index.html", "text/html; charset=utf-8"),
+               "app.js": ("app.js", "text/javascript; charset=utf-8"),
+               "style.css": ("style.css", "text/css; charset=utf-8")}
+_HEARTBEAT_SECONDS = 10.0  # a comment line now and then shows a dead connection to the server
+
+
+def _page_files() -> dict[str, tuple[bytes, str]]:
+    folder = resources.files("view") / "page"
+    return {route: ((folder / name).read_bytes(), kind) for route, (name, kind) in _PAGE_FILES.items()}
+
+
+class _Handler(BaseHTTPRequestHandler):
+    server: "_Server"
+    protocol_version = "HTTP/1.1"
+
+    def log_message(self, format: str, *args: object) -> None:  # the terminal belongs to the dialogue
+        pass
+
+    def do_GET(self) -> None:
+        live = self.server.live
+        parts = self.path.split("?", 1)[0].split("/")
+        if len(parts) < 2 or not hmac.compare_digest(parts[1].encode(), live.token.encode()):
+            return self._plain(403, "forbidden")
+        if not self._host_ok():
+            return self._plain(403, "forbidden")
+        route = "/".join(parts[2:])
+        if route in live.files:
+            body, kind = live.files[route]
+            return self._send(200, kind, body)
+        if route == "state":
+            return self._send(200, "application/json", json.dumps(live.state.snapshot().data).encode())
+        if route == "camera.png":
+            frame = live.state.frame()
+            return self._send(200, "image/png", frame) if frame else self._plain(404, "no camera view yet")
+        if route == "events":
+            return self._events()
+        return self._plain(404, "not found")
+
+    def _host_ok(self) -> bool:
+        # A page on another site could otherwise reach this server through DNS rebinding.
+        host = (self.headers.get("Host") or "").rsplit(":", 1)[0]
+        return host in ("127.0.0.1", "localhost", "[::1]")
+
+    def _send(self, code: int, kind: str, body: bytes) -> None:
+        self.send_response(code)
+        self.send_header("Content-Type", kind)
+        self.send_header("Content-Length", str(len(body)))
+        self.send_header("Cache-Control", "no-store")
+        self.send_header("X-Content-Type-Options", "nosniff")
+        self.end_headers()
+        self.wfile.write(body)
+
+    def _plain(self, code: int, text: str) -> None:
+        self._send(code, "text/plain; charset=utf-8", text.encode())
+
+    def _events(self) -> None:
+        live = self.server.live
+        self.send_response(200)
+        self.send_header("Content-Type", "text/event-stream")
+        self.send_header("Cache-Control", "no-store")
+        self.send_header("Connection", "close")
+        self.end_headers()
+        self.close_connection = True
+        seen = -1
+        try:
+            self.wfile.write(b"retry: 1000\n\n")
+            while not live.stopping.is_set():
+                if live.state.version > seen:
+                    snapshot = live.state.snapshot()
+                    seen = snapshot.version
+                    self.wfile.write(b"event: state\ndata: " + json.dumps(snapshot.data).encode() + b"\n\n")
+                    self.wfile.flush()
+                if live.state.closed:
+                    break
+                if live.state.wait(seen, _HEARTBEAT_SECONDS) <= seen:
+                    self.wfile.write(b": still here\n\n")
+                    self.wfile.flush()
+        except (BrokenPipeError, ConnectionResetError):
+            pass  # the tab was closed
+
+
+class _Server(ThreadingHTTPServer):
+    daemon_threads = True
+    allow_reuse_address = True
+    live: "LiveServer"
+
+
+class LiveServer:
+    """Serves one session's `LiveState` on 127.0.0.1 until `stop()`."""
+
+    def __init__(self, state: LiveState, port: int = 0) -> None:
+        self.state = state
+        self.token = secrets.token_urlsafe(18)
+        self.files = _page_files()
+        self.stopping = threading.Event()
+        self._server = _Server(("127.0.0.1", port), _Handler)
+        self._server.live = self
+        self._thread = threading.Thread(target=self._server.serve_forever, name="btuf-view", daemon=True)
+
+    @property
+    def port(self) -> int:
+        return self._server.server_address[1]
+
+    @property
+    def url(self) -> str:
+        return f"http://127.0.0.1:{self.port}/{self.token}/"
+
+    def start(self) -> "LiveServer":
+        self._thread.start()
+        return self
+
+    def stop(self) -> None:
+        """Close the streams and the port; a page left open then retries on its own."""
+        self.stopping.set()
+        self.state.close()
+        self._server.shutdown()
+        self._server.server_close()
+        self._thread.join(timeout=2)
+
+    def __enter__(self) -> "LiveServer":
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()

@@ -1,0 +1,168 @@
+"""What the live page shows, held in one place and versioned.
+
+The session pushes into a `LiveState` (a new tree after an edit, statuses
+each tick, each dialogue turn, camera frames); the server's handlers wait on
+it. Every change bumps `version`, so a page that missed updates (a second
+tab, a reconnect) simply asks for the newest snapshot: nothing is queued per
+client, and a slow browser never slows the robot.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+from btuf.guided import addresses
+from btuf.model import Kind, Node, Tree
+from btuf.pictures import STATUS_COLOURS, SYMBOLS, node_label
+from btuf.registry import SkillRegistry
+
+__all__ = ["LiveState", "tree_rows", "LEGEND"]
+
+# What the page's legend says; the same words as the pictures' legend.
+LEGEND = {
+    "symbols": [
+        {"symbol": SYMBOLS[Kind.SEQUENCE], "meaning": "do these in order, until one fails"},
+        {"symbol": SYMBOLS[Kind.FALLBACK], "meaning": "try these in order, until one succeeds"},
+        {"symbol": SYMBOLS[Kind.PARALLEL], "meaning": "do these at the same time"},
+        {"symbol": SYMBOLS[Kind.INVERTER], "meaning": "the opposite of what is below"},
+        {"symbol": "[ ]", "meaning": "an action the arm does"},
+        {"symbol": "( )", "meaning": "a check of the world"},
+    ],
+    "colours": [
+        {"status": "success", "colour": STATUS_COLOURS["success"], "meaning": "done"},
+        {"status": "failure", "colour": STATUS_COLOURS["failure"], "meaning": "failed"},
+        {"status": "running", "colour": STATUS_COLOURS["running"], "meaning": "doing it now"},
+        {"status": "", "colour": "#ffffff", "meaning": "not reached"},
+    ],
+}
+
+
+def tree_rows(tree: Tree, registry: SkillRegistry | None, statuses: Mapping[str, str] | None = None) -> list[dict[str, Any]]:
+    """The tree as the page lists it: one row per node, in reading order, with its depth."""
+    names = addresses(tree)
+    statuses = statuses or {}
+    rows: list[dict[str, Any]] = []
+
+    def visit(node: Node, depth: int) -> None:
+        rows.append({
+            "id": node.id,
+            "depth": depth,
+            "kind": node.kind.value,
+            "label": node_label(node, names.get(node.id), registry),
+            "status": statuses.get(node.id, ""),
+        })
+        for child in node.children:
+            visit(child, depth + 1)
+
+    visit(tree.root, 0)
+    return rows
+
+
+@dataclass
+class _Snapshot:
+    version: int
+    data: dict[str, Any]
+
+
+class LiveState:
+    """The page's state; every method is safe to call from any thread."""
+
+    def __init__(self, registry: SkillRegistry | None = None, title: str = "BTUF") -> None:
+        self.registry = registry
+        self._changed = threading.Condition()
+        self._version = 0
+        self._tree: Tree | None = None
+        self._statuses: dict[str, str] = {}
+        self._dialogue: list[dict[str, str]] = []
+        self._failure: dict[str, str] | None = None
+        self._outcome = ""
+        self._frame: bytes | None = None
+        self._frame_number = 0
+        self._closed = False
+        self.title = title
+
+    # -- what the session pushes ----------------------------------------------
+
+    def show_tree(self, tree: Tree, statuses: Mapping[str, str] | None = None) -> None:
+        """A new tree (an edit, a load): statuses start afresh unless given."""
+        with self._changed:
+            self._tree = tree
+            self._statuses = dict(statuses or {})
+            self._bump()
+
+    def show_statuses(self, statuses: Mapping[str, str], outcome: str = "") -> None:
+        """Each node's status during or after a run ("success", "failure", "running")."""
+        with self._changed:
+            self._statuses = dict(statuses)
+            self._outcome = outcome
+            self._bump()
+
+    def show_failure(self, node_id: str | None, step: str, reason: str) -> None:
+        with self._changed:
+            self._failure = {"node": node_id or "", "step": step, "reason": reason}
+            self._bump()
+
+    def clear_failure(self) -> None:
+        with self._changed:
+            self._failure = None
+            self._bump()
+
+    def say(self, who: str, text: str) -> None:
+        """One line of the dialogue: `who` is "you" or "robot"."""
+        with self._changed:
+            self._dialogue.append({"who": who, "text": text})
+            del self._dialogue[:-200]  # the page shows a conversation, not a log
+            self._bump()
+
+    def show_frame(self, png: bytes) -> None:
+        with self._changed:
+            self._frame = png
+            self._frame_number += 1
+            self._bump()
+
+    def close(self) -> None:
+        """The session ended: wake every waiting stream so it can finish."""
+        with self._changed:
+            self._closed = True
+            self._bump()
+
+    # -- what the server reads ----------------------------------------------------
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    @property
+    def version(self) -> int:
+        return self._version
+
+    def frame(self) -> bytes | None:
+        with self._changed:
+            return self._frame
+
+    def snapshot(self) -> _Snapshot:
+        with self._changed:
+            tree = self._tree
+            data = {
+                "title": tree.name if tree is not None else self.title,
+                "rows": tree_rows(tree, self.registry, self._statuses) if tree is not None else [],
+                "dialogue": list(self._dialogue),
+                "failure": self._failure,
+                "outcome": self._outcome,
+                "frame": self._frame_number if self._frame is not None else 0,
+                "legend": LEGEND,
+                "version": self._version,
+            }
+            return _Snapshot(self._version, data)
+
+    def wait(self, after: int, timeout: float) -> int:
+        """Block until the version passes `after` (or `timeout`, or close); the version then."""
+        with self._changed:
+            self._changed.wait_for(lambda: self._version > after or self._closed, timeout=timeout)
+            return self._version
+
+    def _bump(self) -> None:
+        self._version += 1
+        self._changed.notify_all()

@@ -40,10 +40,11 @@ import jsonschema
 import yaml
 
 from .errors import BTUFError
-from .files import MAX_FILE_BYTES, _json_depth, _looks_like_pickle, _safe_yaml, _schema_message, tree_from_dict, tree_to_dict
+from .files import MAX_FILE_BYTES, _schema_message, tree_from_dict, tree_to_dict
+from .safe_parse import decode_text, looks_like_pickle, parse_text
 from .model import LEAVES, Tree
 from .registry import SkillRegistry, SkillSpec
-from .validate import MAX_DEPTH, check_tree
+from .validate import MAX_DEPTH, MAX_NODES, check_tree
 
 __all__ = [
     "BUNDLE_VERSION", "MAX_BUNDLE_BYTES", "BundleError", "MissingSkills", "Provenance", "Bundle",
@@ -265,81 +266,18 @@ def _listed(items: tuple[str, ...], empty: str = "") -> str:
     return ", ".join(quoted[:-1]) + " and " + quoted[-1]
 
 
-def _first_twice(keys: list[Any]) -> Any:
-    """The first key seen twice, or None; one pass, as a hostile mapping may hold many keys."""
-    seen: set[Any] = set()
-    for key in keys:
-        if key in seen:
-            return key
-        seen.add(key)
-    return None
-
-
-def _no_duplicate_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
-    twice = _first_twice([k for k, _ in pairs])
-    if twice is not None:
-        raise ValueError(f"it has the key '{twice}' twice in one object")
-    return dict(pairs)
-
-
-def _no_constants(name: str) -> Any:
-    raise ValueError(f"{name} is not a number a bundle holds")
-
-
-def _yaml_duplicate_key(text: str) -> str | None:
-    """A mapping key given twice in YAML text already checked by `_safe_yaml` (no aliases)."""
-    pending = [yaml.compose(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))]
-    while pending:
-        node = pending.pop()
-        if isinstance(node, yaml.MappingNode):
-            twice = _first_twice([k.value for k, _ in node.value if isinstance(k, yaml.ScalarNode)])
-            if twice is not None:
-                return twice
-            pending.extend(v for _, v in node.value)
-        elif isinstance(node, yaml.SequenceNode):
-            pending.extend(node.value)
-    return None
-
-
 def _parse(raw: bytes | str, source: str) -> Any:
-    """Bytes to plain data under the tree files' rules, before anything else looks at it."""
+    """Bytes to plain data under the tree files' rules (`safe_parse`), before anything else looks at it."""
     if isinstance(raw, str):
         raw = raw.encode("utf-8", errors="surrogatepass")
     if len(raw) > MAX_BUNDLE_BYTES:
         raise BundleError(f"{source} is too large ({len(raw):,} bytes or more; a bundle is at most {MAX_BUNDLE_BYTES:,}).")
     if not raw.strip():
         raise BundleError(f"{source} is empty.")
-    if _looks_like_pickle(raw) or b"\x00" in raw:
+    if looks_like_pickle(raw):
         raise BundleError(f"{source} is a binary file (perhaps a pickle, which BTUF never opens), not a bundle.")
     try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise BundleError(f"{source} is not UTF-8 text (bad byte at position {exc.start}).") from None
-    try:
-        return _plain_data(text, source)
+        text = decode_text(raw, source)
+        return parse_text(text, source, max_depth=2 * MAX_DEPTH + 4, max_nodes=MAX_NODES)
     except BTUFError as exc:  # the tree files' own refusals, said about the bundle
         raise BundleError(exc.message) from None
-
-
-def _plain_data(text: str, source: str) -> Any:
-    """JSON or YAML text to plain data: the tree files' parsers, refusing a key given twice.
-
-    When `btuf.safe_parse` (the safety branch) lands, this is its
-    `parse_text(text, source, max_depth=2 * MAX_DEPTH + 4, max_nodes=MAX_NODES)`,
-    which refuses repeated keys itself, and the helpers above it go.
-    """
-    stripped = text.lstrip()
-    if not stripped.startswith(("{", "[")):
-        data = _safe_yaml(text, source)
-        twice = _yaml_duplicate_key(text)
-        if twice is not None:
-            raise BundleError(f"{source} has the key '{twice}' twice in one mapping.")
-        return data
-    if _json_depth(stripped) > 2 * MAX_DEPTH + 4:
-        raise BundleError(f"{source} is nested too deeply (more than {MAX_DEPTH} levels of nodes).")
-    try:
-        return json.loads(stripped, object_pairs_hook=_no_duplicate_keys, parse_constant=_no_constants)
-    except json.JSONDecodeError as exc:
-        raise BundleError(f"{source} is not valid JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}.") from None
-    except (ValueError, RecursionError) as exc:
-        raise BundleError(f"{source} is not valid JSON: {exc}.") from None

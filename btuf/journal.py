@@ -39,7 +39,7 @@ from .safe_files import fsync_folder, write_regular_file
 __all__ = ["Journal", "RepairReport", "check_record", "repair", "MAX_STEPS"]
 
 MAX_STEPS = 1_000_000  # undo/redo steps in one record; far more than any session holds
-_OPS = ("start", "commit", "undo", "redo")
+_OPS = ("start", "commit", "undo", "redo", "run")
 _FRAME = re.compile(rb'\{"crc32":"([0-9a-f]{8})","record":(.*)\}', re.DOTALL)
 _FRAME_START = b'{"crc32":'
 _NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
@@ -53,6 +53,11 @@ def check_record(record: Any) -> str | None:
     op = record.get("op")
     if op not in _OPS:
         return f"it has no known operation (op is {_short(op)})"
+    if op == "run":  # what a run did, for the teaching history: plain text fields, or none
+        for key, value in record.items():
+            if key != "op" and value is not None and not isinstance(value, (str, bool)):
+                return f"the run record's {key} is not text"
+        return None
     if op in ("start", "commit"):
         if not isinstance(record.get("tree"), dict):
             return f"the {op} record holds no tree"

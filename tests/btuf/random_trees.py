@@ -11,7 +11,7 @@ from .test_properties import ACTIONS, CONDITIONS, REGISTRY, edits
 
 # Labels that XML must escape or that attribute normalisation would change if written carelessly.
 LABELS = ["", "x", "a < b & \"c\" 'd' > e", "tab\there", "two\nlines", "  padded  ", "ünïcödé ✓", "cr\rlf"]
-NAMES = ["prop", "pick & place", "Root", "3 steps: a/b.c", "café", "Idler", "  ", "<tree>"]
+NAMES = ["prop", "pick & place", "Root", "3 steps: a/b.c", "café", "Idler", " spaced  out ", "<tree>"]
 
 node_refs = st.builds(NodeRef, st.integers(1, 30).map(lambda i: f"n{i}"))
 positions = st.one_of(st.none(), st.integers(1, 4))

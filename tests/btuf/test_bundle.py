@@ -202,7 +202,7 @@ def _tampered(phase2):
         "json-duplicate-inside": (sealed(data, "json").replace('"session": "monday"', '"session": "monday", "session": "x"'),
                                   "'session' twice"),
         "yaml-duplicate-keys": (text.replace("session: monday", "session: monday\n  session: tuesday"), "'session' twice"),
-        "json-nan": (sealed(data, "json").replace('"session": "monday"', '"session": NaN'), "NaN|should be of type string"),
+        "json-nan": (sealed(data, "json").replace('"session": "monday"', '"session": NaN'), "NaN|nan should be of type"),
         "yaml-date": (change(lambda d: None).replace("'2025-03-01T10:00:00+00:00'", "2025-03-01T10:00:00+00:00"),
                       "should be of type string"),
         "huge-list": (json.dumps({**data, "skills": [{"id": "x"}] * 20000}), "is not a valid bundle: at skills: .{200}"),

@@ -31,6 +31,8 @@ class AudioError(SpeechError):
 
 @dataclass(frozen=True)
 class Audio:
+    """One recording as a recogniser takes it, with the rate and channels it came in."""
+
     samples: np.ndarray  # int16, mono, 16 kHz
     source_rate: int
     source_channels: int
@@ -39,11 +41,9 @@ class Audio:
     def seconds(self) -> float:
         return len(self.samples) / RATE
 
-    def to_bytes(self) -> bytes:
-        return self.samples.astype("<i2").tobytes()
-
 
 def read_wav(path: str | Path) -> Audio:
+    """The PCM WAV file at `path` as 16 kHz mono; AudioError, in words, for a file that cannot be used."""
     path = Path(path)
     if not path.is_file():
         raise AudioError(f"There is no audio file {path}.")
@@ -57,6 +57,10 @@ def read_wav(path: str | Path) -> Audio:
             raw = handle.readframes(frames)
     except (wave.Error, EOFError) as exc:
         raise AudioError(f"{path} is not a PCM WAV file ({exc}).") from None
+    except OSError as exc:
+        raise AudioError(f"{path} cannot be read ({exc.strerror or exc}).") from None
+    if len(raw) % (width * channels):
+        raise AudioError(f"{path} is cut short: its last frame of samples is not whole.")
     data = _to_float(raw, width, path).reshape(-1, channels).mean(axis=1)
     return Audio(resample(data, rate), rate, channels)
 

@@ -61,3 +61,18 @@ def test_bad_files_are_messages(tmp_path, content, message):
 def test_missing_file(tmp_path):
     with pytest.raises(AudioError, match="There is no audio file"):
         read_wav(tmp_path / "nothing.wav")
+
+
+def test_a_file_cut_short_inside_a_sample_is_a_message(tmp_path):
+    whole = write(tmp_path / "whole.wav", np.stack([tone(16000)] * 2, axis=1), 16000)
+    cut = tmp_path / "cut.wav"
+    cut.write_bytes(whole.read_bytes()[:-3])  # the last stereo frame is not whole
+    with pytest.raises(AudioError, match="cut short"):
+        read_wav(cut)
+
+
+def test_an_unreadable_path_is_a_message(tmp_path):
+    folder = tmp_path / "folder.wav"
+    folder.mkdir()
+    with pytest.raises(AudioError):
+        read_wav(folder)

@@ -7,8 +7,8 @@ further. A speaker reads the enrolment sentences once (grammars/enrolment.txt,
 its sentence and counts how the speaker's sounds fall on the model's
 Gaussians, and `map_adapt` moves the model towards them. MAP moves each
 Gaussian only as far as there is data for it, so sounds the sentences lack
-stay where they were. The result is a speaker profile: a model folder that
-`PocketSphinxRecognizer(model=...)` loads instead of the bundled one.
+stay where they were. The result is a speaker profile (`dialogue.speech.profiles`):
+a model folder that `PocketSphinxRecognizer(model=...)` loads instead of the bundled one.
 
 The recordings are trimmed and cleaned exactly as the recogniser trims and
 cleans what it hears (`dialogue.speech.cleaning`), so the model learns the speech it
@@ -33,15 +33,19 @@ from typing import Sequence
 
 import numpy as np
 
-from btuf.store import default_store_dir, slug
-
 from .audio import RATE, Audio
 from .cleaning import clean
 from .endpoint import speech_region, trim_to_speech
-from .recognition import RecognitionError, bundled_models, dictionary_path, in_dictionary, pronunciation
+from .models import bundled_models, dictionary_path, in_dictionary, pronunciation
+from .profiles import enrolment_sentences, profiles_dir
+from .recogniser import RecognitionError
+from .thresholds import Thresholds
 
-__all__ = ["AdaptationError", "enrolment_sentences", "missing_tools", "require_tools", "adapt", "speakers_dir", "speaker_model",
-           "speaker_names", "MIN_RECORDINGS"]
+__all__ = ["AdaptationError", "missing_tools", "require_tools", "adapt", "MIN_RECORDINGS",
+           "enrolment_sentences", "speakers_dir"]
+
+# The command line (btuf_cli/enrol.py) imports enrolment_sentences and speakers_dir from here; both live in `profiles`.
+speakers_dir = profiles_dir
 
 MIN_RECORDINGS = 10  # fewer sentences than this move the model too little, or the wrong way
 # A recording this much shorter or longer per sound than speech can be is not its sentence.
@@ -50,7 +54,6 @@ SECONDS_PER_PHONE = (0.03, 0.4)
 # sentence is above them, in dB, in turn.
 OVERLAP_OTHERS = (3, 7, 11)
 OVERLAP_SNRS = (20, 10, 15)
-PROFILE_FILES = ("mdef", "means", "variances", "mixture_weights", "transition_matrices", "feat.params", "noisedict")
 # Debian package of each tool; bw and map_adapt live in sphinxtrain's own folder, not on PATH.
 TOOLS = {"sphinx_fe": "sphinxbase-utils", "pocketsphinx_mdef_convert": "pocketsphinx", "bw": "sphinxtrain",
          "map_adapt": "sphinxtrain"}
@@ -60,12 +63,6 @@ SPHINXTRAIN_DIRS = ("/usr/lib/sphinxtrain", "/usr/local/lib/sphinxtrain", "/usr/
 
 class AdaptationError(RecognitionError):
     """Enrolment that cannot be done, said in words; nothing is written."""
-
-
-def enrolment_sentences() -> list[str]:
-    path = Path(__file__).resolve().parents[2] / "grammars" / "enrolment.txt"
-    lines = path.read_text(encoding="utf-8").splitlines()
-    return [line.strip() for line in lines if line.strip() and not line.startswith("#")]
 
 
 def _tool(name: str) -> str | None:
@@ -91,37 +88,11 @@ def require_tools() -> None:
         raise AdaptationError(f"Enrolment needs sphinxtrain's tools: sudo apt-get install -y {' '.join(missing)}")
 
 
-def speakers_dir() -> Path:
-    """Where speaker profiles live: beside the saved trees, $XDG_DATA_HOME/btuf/speakers (~/.local/share/btuf/speakers)."""
-    return default_store_dir().parent / "speakers"
-
-
-def speaker_names(folder: Path | None = None) -> list[str]:
-    folder = folder or speakers_dir()
-    if not folder.is_dir():
-        return []
-    return sorted(p.name for p in folder.iterdir() if not p.name.startswith(".") and (p / "speaker.json").is_file())
-
-
-def speaker_model(name: str, folder: Path | None = None) -> Path:
-    """The model folder of the speaker called `name`, checked to be a whole profile."""
-    folder = folder or speakers_dir()
-    path = folder / slug(name)
-    if not slug(name) or not (path / "speaker.json").is_file():
-        known = speaker_names(folder)
-        hint = f" The speakers enrolled are: {', '.join(known)}." if known else " Nobody has enrolled yet."
-        raise AdaptationError(f"There is no speaker called '{name}': enrol them with 'btuf enrol {name}'.{hint}")
-    lacking = [f for f in PROFILE_FILES if not (path / f).is_file()]
-    if lacking:
-        raise AdaptationError(f"The speaker profile in {path} is incomplete (it lacks {', '.join(lacking)}); "
-                              f"enrol '{name}' again.")
-    return path
-
-
-def adapt(recordings: Sequence[tuple[Audio, str]], out: Path) -> dict:
+def adapt(recordings: Sequence[tuple[Audio, str]], out: Path, thresholds: Thresholds = Thresholds()) -> dict:
     """Adapt the bundled model to the speaker of `recordings` (audio, the sentence read) into `out`.
 
-    `out` is replaced only when everything worked. Returns what was measured: the sentences used,
+    The recordings are cleaned with `thresholds` as the recogniser that will load the profile
+    cleans what it hears. `out` is replaced only when everything worked. Returns what was measured: the sentences used,
     their seconds of speech, and the Baum-Welch pass's mean log likelihood per frame.
     """
     if len(recordings) < MIN_RECORDINGS:
@@ -131,7 +102,7 @@ def adapt(recordings: Sequence[tuple[Audio, str]], out: Path) -> dict:
     if unknown:
         raise AdaptationError(f"These words have no pronunciation, so their sentences cannot be used: {', '.join(unknown)}.")
     voices = [_voice(audio, text, i) for i, (audio, text) in enumerate(recordings, 1)]
-    speech = [clean(voice) for voice in voices]
+    speech = [clean(voice, thresholds=thresholds) for voice in voices]
     texts = [text for _, text in recordings]
     require_tools()
     out = Path(out)
@@ -139,7 +110,7 @@ def adapt(recordings: Sequence[tuple[Audio, str]], out: Path) -> dict:
     with tempfile.TemporaryDirectory(prefix="btuf-enrol-") as scratch:
         work = Path(scratch)
         base = _trainable_base(work / "base")
-        talked_over = _talked_over(voices)
+        talked_over = _talked_over(voices, thresholds)
         counts, frames, log_likelihood = _count(work, base, speech + talked_over, texts + texts)
         report = {"sentences": len(recordings), "speech_seconds": round(sum(len(s) for s in speech) / RATE, 1),
                   "talked_over": len(talked_over), "frames": frames, "log_likelihood_per_frame": log_likelihood}
@@ -147,12 +118,11 @@ def adapt(recordings: Sequence[tuple[Audio, str]], out: Path) -> dict:
     return report
 
 
-def _talked_over(voices: list[np.ndarray]) -> list[np.ndarray]:
+def _talked_over(voices: list[np.ndarray], thresholds: Thresholds = Thresholds()) -> list[np.ndarray]:
     """Each recording again with three of the speaker's other sentences spoken over it, cleaned as heard.
 
     The model then also learns the voice as it comes through the cleaner in a room where people
-    talk. On the tuning voices (tests/benchmarks/tune_speech_rejection.py's) this took the commands
-    heard right in babble at 10 dB from 65% and 60% to 76% and 74%, with quiet and white noise unchanged.
+    talk, which helps in babble and costs nothing in quiet (docs/tuning.md has the measurement).
     """
     out = []
     for i, voice in enumerate(voices):
@@ -168,7 +138,7 @@ def _talked_over(voices: list[np.ndarray]) -> list[np.ndarray]:
         snr = OVERLAP_SNRS[i % len(OVERLAP_SNRS)]
         noise *= np.sqrt(np.mean(voice.astype(float) ** 2) / 10 ** (snr / 10) / max(np.mean(noise ** 2), 1e-9))
         mixed = np.clip(np.round(signal + noise), -32768, 32767).astype(np.int16)
-        out.append(clean(trim_to_speech(Audio(mixed, RATE, 1)).samples))
+        out.append(clean(trim_to_speech(Audio(mixed, RATE, 1)).samples, thresholds=thresholds))
     return out
 
 

@@ -3,18 +3,17 @@
 Two things help PocketSphinx with the audio it gets:
 
 * **spectral subtraction** of steady background noise: the noise spectrum is
-  the average of the quietest 15% of 32 ms frames (the pauses), taken `OVER`
-  times from every frame's magnitude, never below a twentieth of it (which
-  keeps "musical noise" down). In a first measurement it took PocketSphinx
-  from 48% to 68% of commands right in white noise at 10 dB;
+  the average of the quietest 15% of 32 ms frames (the pauses), taken
+  `Thresholds.over_subtraction` times from every frame's magnitude, never
+  below `Thresholds.keep` of it (which keeps "musical noise" down);
 * a faint **noise floor** under the speech where the audio has none (or no
   longer has one, once denoised): synthesised or gated recordings fall
   digitally silent between words, which an acoustic model trained on real
-  rooms has never heard (38% of espeak-ng commands right without it, 85%
-  with it).
+  rooms has never heard.
 
-Both need to know the room and the voice. `SpeechCleaner` learns them from
-the first `LEARN_SECONDS` of an utterance (a microphone utterance starts
+docs/tuning.md has what each did in measurement. Both need to know the room
+and the voice. `SpeechCleaner` learns them from the first
+`Thresholds.learn_seconds` of an utterance (a microphone utterance starts
 with 240 ms of the room before the speech), then cleans the rest a hop at a
 time with what it learned. So only the first second waits; the rest of the
 utterance is decoded while it is spoken, and when it ends little is left to
@@ -29,28 +28,24 @@ import zlib
 import numpy as np
 
 from .audio import RATE
+from .thresholds import Thresholds
 
 __all__ = ["SpeechCleaner", "clean"]
 
 SIZE, HOP = 512, 128  # 32 ms frames, 8 ms apart
-OVER = 1.5  # how many times the noise spectrum is taken away
-KEEP = 0.05  # never below this share of a frame's magnitude
-# The floor's level: the room's own (before cleaning), kept between these shares of the speech's.
-# Where the pauses were nearly silent, a floor 29 dB under the speech got 80% of the tuning voices'
-# commands right against 72% at 19 dB (and 74% at 40 dB); in noise, the residue of denoising needs
-# more masking: 19 dB under got 17% right in babble at 10 dB against 8% at 29 dB. Measured on
-# tests/benchmarks/tune_speech_rejection.py's voices, not the benchmark's.
-FLOOR_LEAST = 1 / 27
-FLOOR_MOST = 1 / 9
-LEARN_SECONDS = 1.0
 _WINDOW = np.hanning(SIZE)
 
 
 class SpeechCleaner:
-    """16 kHz int16 samples in, cleaned int16 samples out, in order, as soon as they are final."""
+    """16 kHz int16 samples in, cleaned int16 samples out, in order, as soon as they are final.
 
-    def __init__(self, learn_samples: int = int(LEARN_SECONDS * RATE)) -> None:
-        self.learn_samples = learn_samples
+    The room and the voice are learned from the first `learn_samples` (`Thresholds.learn_seconds`
+    when None).
+    """
+
+    def __init__(self, learn_samples: int | None = None, thresholds: Thresholds = Thresholds()) -> None:
+        self.thresholds = thresholds
+        self.learn_samples = int(thresholds.learn_seconds * RATE) if learn_samples is None else learn_samples
         self._learned = False
         self._noise: np.ndarray | None = None  # None: this audio is not denoised
         self._floor: float | None = None  # None: this audio gets no noise floor
@@ -89,13 +84,14 @@ class SpeechCleaner:
                 self._noise = noise
         cleaned = x
         if self._noise is not None:  # the floor is measured on the audio as it will be cleaned
-            trial = SpeechCleaner()
+            trial = SpeechCleaner(thresholds=self.thresholds)
             trial._learned, trial._noise = True, self._noise
             cleaned = np.concatenate([trial.feed(x), trial.finish()]).astype(float)
         rms = float(np.sqrt(np.mean(cleaned ** 2))) if len(cleaned) else 0.0
-        if rms > 0.0 and _quietest(cleaned) <= rms * FLOOR_MOST:  # it has no floor of its own (any more)
+        least, most = self.thresholds.floor_least, self.thresholds.floor_most
+        if rms > 0.0 and _quietest(cleaned) <= rms * most:  # it has no floor of its own (any more)
             # As loud as the room was before cleaning, within bounds: a quiet room gets a quiet floor.
-            self._floor = float(np.clip(_quietest(x), rms * FLOOR_LEAST, rms * FLOOR_MOST))
+            self._floor = float(np.clip(_quietest(x), rms * least, rms * most))
 
     def _run(self, final: bool) -> np.ndarray:
         if self._noise is None:
@@ -106,6 +102,11 @@ class SpeechCleaner:
             ready = ready + self._rng.normal(0.0, self._floor, len(ready))
         return np.clip(np.round(ready), -32768, 32767).astype(np.int16)
 
+    def _cleaned(self, spectra: np.ndarray) -> np.ndarray:
+        """Spectra with the noise taken away, never below their `keep` share."""
+        magnitude, t = np.abs(spectra), self.thresholds
+        return np.maximum(magnitude - t.over_subtraction * self._noise, t.keep * magnitude) * np.exp(1j * np.angle(spectra))
+
     def _subtract(self, final: bool) -> np.ndarray:
         """Every whole frame not yet cleaned, overlap-added; the samples no later frame will touch."""
         end = self._offset + len(self._input)
@@ -114,8 +115,8 @@ class SpeechCleaner:
             grow = np.zeros(end - self._emitted - len(self._sums))
             self._sums, self._weights = np.concatenate([self._sums, grow]), np.concatenate([self._weights, grow])
         if starts:
-            frames = np.fft.irfft(_cleaned(_spectra(self._input, [s - self._offset for s in starts]), self._noise),
-                                  n=SIZE, axis=1)
+            spectra = _spectra(self._input, [s - self._offset for s in starts])
+            frames = np.fft.irfft(self._cleaned(spectra), n=SIZE, axis=1)
             for frame, start in zip(frames, starts):
                 at = start - self._emitted
                 self._sums[at:at + SIZE] += frame * _WINDOW
@@ -140,12 +141,7 @@ def _spectra(x: np.ndarray, starts) -> np.ndarray:
     return np.fft.rfft(np.stack([x[i:i + SIZE] * _WINDOW for i in starts]), axis=1)
 
 
-def _cleaned(spectra: np.ndarray, noise: np.ndarray) -> np.ndarray:
-    magnitude = np.abs(spectra)
-    return np.maximum(magnitude - OVER * noise, KEEP * magnitude) * np.exp(1j * np.angle(spectra))
-
-
-def clean(samples: np.ndarray, learn_samples: int = int(LEARN_SECONDS * RATE)) -> np.ndarray:
+def clean(samples: np.ndarray, learn_samples: int | None = None, thresholds: Thresholds = Thresholds()) -> np.ndarray:
     """A whole utterance, cleaned as `SpeechCleaner` cleans it streamed."""
-    cleaner = SpeechCleaner(learn_samples)
+    cleaner = SpeechCleaner(learn_samples, thresholds)
     return np.concatenate([cleaner.feed(samples), cleaner.finish()])

@@ -17,8 +17,10 @@ Out-of-grammar speech is told by the recogniser's garbage path where it has
 one: words that fit badly what a free phone decoder heard (`Hypothesis.fit`)
 are taken for talk in the room unless the recogniser was fairly sure.
 
-tests/benchmarks/bench_speech.py measures what the thresholds do; the garbage
-path's were chosen with tests/benchmarks/tune_speech_rejection.py.
+The numbers that decide are a `Thresholds` value passed in (the defaults
+when none is); docs/tuning.md has how each was chosen, with
+tests/benchmarks/tune_speech_rejection.py, and tests/benchmarks/bench_speech.py
+measures what they do on voices the tuning did not use.
 """
 
 from __future__ import annotations
@@ -33,40 +35,15 @@ from btuf.model import Tree
 from .audio import RATE, Audio
 from .endpoint import speech_region, trim_to_speech
 from .microphone import Cutter
-from .recognition import Hypothesis, Recognizer, Stream
+from .recogniser import Hypothesis, Recognizer, Stream
+from .thresholds import Thresholds
 from ..language.understanding import Understanding, Understood
 
-__all__ = ["Heard", "Listener", "listen", "decide", "APPLY", "HIGH", "CONFIRM", "DESTRUCTIVE", "EDIT_KINDS", "FIT_FLOOR",
-           "ADAPTED_GAP_CEILING", "SURE", "ADAPTED_SURE", "ADAPTED_APPLY", "ADAPTED_APPLY_GAP", "ADAPTED_HIGH_GAP", "ANSWERS"]
+__all__ = ["Heard", "Listener", "listen", "decide", "DESTRUCTIVE", "EDIT_KINDS", "ANSWERS", "ADAPTED_APPLY_GAP"]
 
-HIGH = 0.85  # destructive commands are applied without asking only above this
-APPLY = 0.55  # other commands
-CONFIRM = 0.05  # below this, ask to repeat
-SNAP = 75  # how close (rapidfuzz ratio) misheard words must be to a grammar sentence
-# Below this fit, and below SURE confidence, the words are taken for talk that is not a command.
-# Chosen with tests/benchmarks/tune_speech_rejection.py, on voices and room talk the benchmark does
-# not use: of its 60 room sentences, 30 were otherwise asked about and 3 still are; of the commands
-# heard right, it turns away 1% in quiet, 10% in white noise and 35% in babble at 10 dB (0.18 let
-# 6 room sentences through, for 1%, 7% and 30%).
-FIT_FLOOR = 0.20
-SURE = 0.5
-# A model adapted to the speaker (`btuf enrol`) hears their phones better, room talk's too: with the
-# tuning voices enrolled (tune_speech_rejection.py --enrol), the fit alone still asked about 32% of
-# the room sentences. Its acoustic scores are the speaker's own, so how much better free phones
-# explain the sounds (`Hypothesis.gap`) tells talk from commands as well. With this ceiling beside
-# the floor, and read up to a confidence of ADAPTED_SURE, 3% of them are asked about, and of the
-# commands heard right none is turned away in quiet, 1% in white noise and 10% in babble at 10 dB
-# (a ceiling of 0.34: 5%, 1% and 9%). For the bundled model the gap added nothing to the fit.
-ADAPTED_GAP_CEILING = 0.32
-ADAPTED_SURE = 0.6
-# The same gap says when an adapted model's words are sure enough to apply without asking. With the
-# tuning voices enrolled (tune_speech_rejection.py --enrol), of the 327 commands not asked again the
-# score alone at APPLY and HIGH applied 147 right and 3 wrong; these apply 180 right and none wrong.
-# (A gap of 0.16, destructive 0.14, applied 208 right and none wrong there; in a run with noise at
-# 5 dB as well, 0.16 applied 2 wrong commands of some 450 where 0.14 applied 1.)
-ADAPTED_APPLY = 0.75
-ADAPTED_APPLY_GAP = 0.14  # other commands are applied at or below this gap
-ADAPTED_HIGH_GAP = 0.12  # destructive ones at or below this
+# tests/cli/test_enrol.py reads this one from here; it is `Thresholds.adapted_apply_gap`.
+ADAPTED_APPLY_GAP = Thresholds().adapted_apply_gap
+
 DESTRUCTIVE = {"remove", "move", "load", "new"}
 EDIT_KINDS = {"add_action", "add_condition", "add_chain", "remove", "move", "add_alternative", "undo", "redo", "new", "load"}
 ANSWERS = {"yes", "no"}
@@ -74,6 +51,8 @@ ANSWERS = {"yes", "no"}
 
 @dataclass(frozen=True)
 class Heard:
+    """What was heard in one utterance, what it was taken to mean, and what to do with it."""
+
     heard: str  # the recogniser's words
     text: str  # what they were taken to mean, as a sentence of the grammar
     confidence: float
@@ -85,11 +64,14 @@ class Heard:
         return self.understood.intents if self.understood is not None and self.understood.understood else []
 
 
-def decide(hypothesis: Hypothesis, understanding: Understanding, tree: Tree | None = None) -> Heard:
+def decide(hypothesis: Hypothesis, understanding: Understanding, tree: Tree | None = None,
+           thresholds: Thresholds = Thresholds()) -> Heard:
+    """Apply, confirm or ask again: what to do with the words a recogniser heard, as `thresholds` say."""
+    t = thresholds
     if not hypothesis.text.strip():
         return Heard("", "", 0.0, "repeat")
-    sure = ADAPTED_SURE if hypothesis.adapted else SURE
-    if hypothesis.fit is not None and hypothesis.confidence < sure and _sounds_like_talk(hypothesis):
+    sure = t.adapted_sure if hypothesis.adapted else t.sure
+    if hypothesis.fit is not None and hypothesis.confidence < sure and _sounds_like_talk(hypothesis, t):
         return Heard(hypothesis.text, hypothesis.text, 0.0, "repeat")  # talk in the room, not a command
     parsed = understanding.parse(hypothesis.text, tree)
     text, snapped = parsed.text or hypothesis.text, 1.0
@@ -98,7 +80,7 @@ def decide(hypothesis: Hypothesis, understanding: Understanding, tree: Tree | No
         text, snapped = parsed.text, parsed.confidence
         parsed = understanding.parse(text, tree)
     if not parsed.understood:
-        best = process.extractOne(hypothesis.text, understanding.sentences, scorer=fuzz.ratio, score_cutoff=SNAP)
+        best = process.extractOne(hypothesis.text, understanding.sentences, scorer=fuzz.ratio, score_cutoff=t.snap)
         if best is None:
             return Heard(hypothesis.text, hypothesis.text, 0.0, "repeat", parsed)
         text, snapped = best[0], best[1] / 100
@@ -108,35 +90,37 @@ def decide(hypothesis: Hypothesis, understanding: Understanding, tree: Tree | No
     confidence = hypothesis.confidence * snapped * parsed.confidence
     kinds = {intent["intent"] for intent in parsed.intents}
     if kinds <= ANSWERS:
-        decision = "apply" if confidence >= CONFIRM else "repeat"  # an answer is not asked about again
-    elif _sure_enough(hypothesis, confidence, bool(kinds & DESTRUCTIVE), as_heard=text == hypothesis.text):
+        decision = "apply" if confidence >= t.confirm else "repeat"  # an answer is not asked about again
+    elif _sure_enough(hypothesis, confidence, bool(kinds & DESTRUCTIVE), as_heard=text == hypothesis.text, t=t):
         decision = "apply"
-    elif confidence >= CONFIRM:
+    elif confidence >= t.confirm:
         decision = "confirm"
     else:
         decision = "repeat"
     return Heard(hypothesis.text, text, confidence, decision, parsed)
 
 
-def _sure_enough(hypothesis: Hypothesis, confidence: float, destructive: bool, as_heard: bool) -> bool:
+def _sure_enough(hypothesis: Hypothesis, confidence: float, destructive: bool, as_heard: bool, t: Thresholds) -> bool:
     """Apply without asking? For an adapted model, also when the words heard (not a guess from them) fit the sound."""
     if not hypothesis.adapted:
-        return confidence >= (HIGH if destructive else APPLY)
-    if confidence >= (HIGH if destructive else ADAPTED_APPLY):
+        return confidence >= (t.high if destructive else t.apply)
+    if confidence >= (t.high if destructive else t.adapted_apply):
         return True
-    ceiling = ADAPTED_HIGH_GAP if destructive else ADAPTED_APPLY_GAP
+    ceiling = t.adapted_high_gap if destructive else t.adapted_apply_gap
     return as_heard and hypothesis.gap is not None and hypothesis.gap <= ceiling
 
 
-def _sounds_like_talk(hypothesis: Hypothesis) -> bool:
-    if hypothesis.fit < FIT_FLOOR:
+def _sounds_like_talk(hypothesis: Hypothesis, t: Thresholds) -> bool:
+    """Words that fit the free phones badly (or, for an adapted model, trail them far): talk in the room."""
+    if hypothesis.fit < t.fit_floor:
         return True
-    return hypothesis.adapted and hypothesis.gap is not None and hypothesis.gap > ADAPTED_GAP_CEILING
+    return hypothesis.adapted and hypothesis.gap is not None and hypothesis.gap > t.adapted_gap_ceiling
 
 
-def listen(recognizer: Recognizer, understanding: Understanding, audio: Audio, tree: Tree | None = None) -> Heard:
+def listen(recognizer: Recognizer, understanding: Understanding, audio: Audio, tree: Tree | None = None,
+           thresholds: Thresholds = Thresholds()) -> Heard:
     """Recognise one utterance (trimmed to its speech) and decide what to do with it."""
-    return decide(recognizer.recognise(trim_to_speech(audio)), understanding, tree)
+    return decide(recognizer.recognise(trim_to_speech(audio)), understanding, tree, thresholds)
 
 
 class Listener:
@@ -150,8 +134,10 @@ class Listener:
     or the cutter started over, it is decoded again from the start.
     """
 
-    def __init__(self, cutter: Cutter, recognizer: Recognizer, understanding: Understanding) -> None:
+    def __init__(self, cutter: Cutter, recognizer: Recognizer, understanding: Understanding,
+                 thresholds: Thresholds = Thresholds()) -> None:
         self.cutter = cutter
+        self.thresholds = thresholds
         self.recognizer = recognizer
         self.understanding = understanding
         self._stream: Stream | None = None
@@ -159,11 +145,12 @@ class Listener:
         self.redecoded = 0  # utterances that had to be decoded again from the start
 
     def feed(self, frame: np.ndarray, tree: Tree | None = None) -> Heard | None:
+        """One 30 ms frame; a `Heard` when it ended an utterance, else None."""
         utterance = self.cutter.feed(frame)
         if utterance is None:
             self._follow(self.cutter.certain)
             return None
-        return decide(self._finish(utterance.samples), self.understanding, tree)
+        return decide(self._finish(utterance.samples), self.understanding, tree, self.thresholds)
 
     def _follow(self, certain: list[np.ndarray]) -> None:
         if self._fed and not (certain and certain[0] is self._fed[0]):

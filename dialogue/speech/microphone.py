@@ -23,6 +23,7 @@ from ..errors import SpeechError
 
 from .audio import RATE, Audio, resample
 from .endpoint import FRAME
+from .thresholds import Thresholds
 
 __all__ = ["Cutter", "Endpointer", "PushToTalk", "Microphone", "MicrophoneError"]
 
@@ -45,21 +46,21 @@ class Cutter(Protocol):
 
 
 class Endpointer:
-    """Cuts utterances out of a stream of 30 ms frames with WebRTC's VAD."""
+    """Cuts utterances out of a stream of 30 ms frames with WebRTC's VAD.
 
-    TOO_NOISY_AFTER = 2  # utterances in a row that only the length limit ended
+    How sure it must be that speech started or ended, and how long an utterance
+    may run, are `thresholds` (`Thresholds.vad_aggressiveness` to `voiced_margin`).
+    """
 
-    def __init__(self, aggressiveness: int = 2, start_frames: int = 3, end_silence_frames: int = 20,
-                 lead_frames: int = 8, kept_silence_frames: int = 8, longest_seconds: float = 12.0) -> None:
+    def __init__(self, thresholds: Thresholds = Thresholds()) -> None:
         import webrtcvad
 
-        self.vad = webrtcvad.Vad(aggressiveness)
-        self.start_frames = start_frames  # voiced frames in a row that start an utterance
-        self.end_silence_frames = end_silence_frames  # 600 ms of silence ends it
-        # Of that silence, 240 ms stay with the utterance, as trimming a recording keeps them.
-        self.dropped_frames = max(0, end_silence_frames - kept_silence_frames)
-        self.longest = int(longest_seconds * RATE / FRAME)
-        self._lead: deque[np.ndarray] = deque(maxlen=lead_frames)  # audio just before the speech started
+        self.thresholds = thresholds
+        self.vad = webrtcvad.Vad(thresholds.vad_aggressiveness)
+        # Of the silence that ends an utterance, some stays with it, as trimming a recording keeps it.
+        self.dropped_frames = max(0, thresholds.end_silence_frames - thresholds.kept_silence_frames)
+        self.longest = int(thresholds.longest_seconds * RATE / FRAME)
+        self._lead: deque[np.ndarray] = deque(maxlen=thresholds.lead_frames)  # audio just before the speech started
         self._frames: list[np.ndarray] = []
         self._voiced_run = 0
         self._silent_run = 0
@@ -69,7 +70,7 @@ class Endpointer:
     @property
     def too_noisy(self) -> bool:
         """True when the room never falls quiet enough to tell where speech ends: time for push-to-talk."""
-        return self._cut_short >= self.TOO_NOISY_AFTER
+        return self._cut_short >= self.thresholds.too_noisy_after
 
     @property
     def in_speech(self) -> bool:
@@ -85,14 +86,14 @@ class Endpointer:
         if not self._frames:
             self._lead.append(frame)
             self._voiced_run = self._voiced_run + 1 if voiced else 0
-            if self._voiced_run >= self.start_frames:
+            if self._voiced_run >= self.thresholds.start_frames:
                 self._frames = list(self._lead)
                 self._lead.clear()
                 self._silent_run = 0
             return None
         self._frames.append(frame)
         self._silent_run = 0 if voiced else self._silent_run + 1
-        if self._silent_run >= self.end_silence_frames:
+        if self._silent_run >= self.thresholds.end_silence_frames:
             self._cut_short = 0
             if self.dropped_frames:
                 del self._frames[-self.dropped_frames:]
@@ -107,7 +108,8 @@ class Endpointer:
         # noise floor as well (the floor drifts up slowly and drops at once).
         level = float(np.sqrt(np.mean(frame.astype(float) ** 2)))
         self._floor = level if self._floor is None else min(self._floor * 1.002 + 0.01, level)
-        return level > 4 * self._floor + 60 and self.vad.is_speech(frame.astype("<i2").tobytes(), RATE)
+        above = self.thresholds.voiced_over_floor * self._floor + self.thresholds.voiced_margin
+        return level > above and self.vad.is_speech(frame.astype("<i2").tobytes(), RATE)
 
     def flush(self) -> Audio | None:
         return self._finish() if self._frames else None
@@ -129,12 +131,12 @@ class PushToTalk:
     speech is still found by itself and the key is there for when the room
     is too noisy. The key is read on another thread than the audio, so the
     state is kept under a lock. An utterance that runs past
-    `longest_seconds` ends there.
+    `Thresholds.push_to_talk_seconds` ends there.
     """
 
-    def __init__(self, endpointer: Endpointer | None = None, longest_seconds: float = 20.0) -> None:
+    def __init__(self, endpointer: Endpointer | None = None, thresholds: Thresholds = Thresholds()) -> None:
         self.endpointer = endpointer
-        self.longest = int(longest_seconds * RATE / FRAME)
+        self.longest = int(thresholds.push_to_talk_seconds * RATE / FRAME)
         self._lock = threading.Lock()
         self._talking = False
         self._ended = False
@@ -178,6 +180,8 @@ class PushToTalk:
 
 
 class Microphone:
+    """The default input device (or `device`), read as 30 ms frames of 16 kHz mono samples."""
+
     def __init__(self, device: int | str | None = None) -> None:
         try:
             import sounddevice

@@ -105,8 +105,9 @@ def babble_track(folder: Path) -> np.ndarray:
 
 def enrolled(voice: str, understanding, folder: Path):
     """A PocketSphinx recogniser adapted to `voice` from the enrolment sentences (none is a command here)."""
-    from dialogue.speech.adaptation import adapt, enrolment_sentences
-    from dialogue.speech.recognition import PocketSphinxRecognizer
+    from dialogue.speech.adaptation import adapt
+    from dialogue.speech.pocketsphinx_engine import PocketSphinxRecognizer
+    from dialogue.speech.profiles import enrolment_sentences
 
     recordings = [(speak(sentence, voice, 160, folder / f"enrol-{voice}-{i}.wav"), sentence)
                   for i, sentence in enumerate(enrolment_sentences())]

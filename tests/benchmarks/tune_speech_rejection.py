@@ -2,14 +2,16 @@
 
 Run with `.venv/bin/python tests/benchmarks/tune_speech_rejection.py`. It speaks the benchmark's
 commands with *other* espeak-ng voices and rate than `bench_speech.py` uses, clean and at 10 dB,
-plus room talk the benchmark does not contain, and prints, for a grid of `FIT_FLOOR` and `SURE`
-(dialogue/listening.py), how much room talk would still be asked about as a command and how many
-commands heard right would be asked again. The values in listening.py were chosen from this,
-so the benchmark stays a held-out measurement; so were the cepstral mean a recogniser starts
-from (it prints where the mean settled) and the noise floor's bounds in dialogue/cleaning.py.
-With --enrol, each voice is enrolled first (`dialogue.speech.adaptation`) and heard with its adapted
-model, and it also prints the gap ceiling that such a recogniser's hypotheses are held to and, for the
-gaps and scores at which its commands are applied without asking, how many were right and wrong. Asserts nothing.
+plus room talk the benchmark does not contain, and prints, for a grid of `fit_floor` and `sure`
+(`dialogue.speech.thresholds.Thresholds`), how much room talk would still be asked about as a command
+and how many commands heard right would be asked again. The defaults in `Thresholds` were chosen
+from this, so the benchmark stays a held-out measurement; so were the cepstral mean a recogniser
+starts from (`cmn_start`: it prints where the mean settled) and the noise floor's bounds
+(`floor_least`, `floor_most`). With --enrol, each voice is enrolled first (`dialogue.speech.adaptation`)
+and heard with its adapted model, and it also prints the gap ceiling that such a recogniser's
+hypotheses are held to and, for the gaps and scores at which its commands are applied without
+asking, how many were right and wrong. docs/tuning.md keeps what it printed when the defaults were
+chosen. Asserts nothing.
 """
 
 from __future__ import annotations
@@ -26,13 +28,15 @@ import bench_speech as bench  # noqa: E402
 
 from dialogue.speech.audio import RATE, Audio  # noqa: E402
 from dialogue.speech.endpoint import trim_to_speech  # noqa: E402
-from dialogue.speech.listening import ANSWERS, APPLY, ADAPTED_SURE, DESTRUCTIVE, FIT_FLOOR, HIGH, decide  # noqa: E402
-from dialogue.speech.recognition import PocketSphinxRecognizer  # noqa: E402
+from dialogue.speech.listening import ANSWERS, DESTRUCTIVE, decide  # noqa: E402
+from dialogue.speech.pocketsphinx_engine import PocketSphinxRecognizer  # noqa: E402
+from dialogue.speech.thresholds import Thresholds  # noqa: E402
 from dialogue.language.understanding import Understanding  # noqa: E402
 from skills import load_registry  # noqa: E402
 
 VOICES = ["en-gb-x-rp", "en-us-nyc+f2", "en-029", "en-gb-x-gbclan+m3"]
 RATE_WPM = 160
+DEFAULTS = Thresholds()  # the values the grids below are measured around
 ROOM_TALK = [
     "shall we go for a walk after lunch", "the grandchildren are staying over this weekend",
     "i need to call the plumber about the sink", "have you fed the dog yet", "it looks like it is going to rain",
@@ -67,7 +71,7 @@ def main() -> None:
                 audio = bench.speak(sentence, voice, RATE_WPM, folder / f"talk-{voice}-{i}.wav")
                 rows.append(measure(recognizers[voice], understanding, audio, "talk", None))
     if not enrol:
-        print(f"the cepstral mean after these commands (CMN_START in dialogue/recognition.py): {shared.decoder.get_cmn()}")
+        print(f"the cepstral mean after these commands (Thresholds.cmn_start): {shared.decoder.get_cmn()}")
     talk = [r for r in rows if r["condition"] == "talk" and r["decision"] != "repeat"]
     print(f"room talk asked about or applied with no garbage path: {len(talk)} of {len(ROOM_TALK) * len(VOICES)}")
     if enrol:
@@ -75,21 +79,23 @@ def main() -> None:
         applying(rows)
     for floor in np.arange(0.10, 0.52, 0.02):
         for sure in (0.4, 0.5, 0.6, 1.01):
-            report(f"FIT_FLOOR {floor:.2f} SURE {sure:.2f}", rows, talk,
+            report(f"fit_floor {floor:.2f} sure {sure:.2f}", rows, talk,
                    lambda r: r["fit"] is not None and r["fit"] < floor and r["confidence"] < sure)
 
 
 def ceilings(rows, talk) -> None:
-    """For adapted models: the gap ceiling beside the fit floor (`ADAPTED_GAP_CEILING` in listening.py), read below
-    a confidence of ADAPTED_SURE."""
+    """For adapted models: the gap ceiling beside the fit floor (`Thresholds.adapted_gap_ceiling`), read below
+    a confidence of `adapted_sure`."""
+    floor, sure = DEFAULTS.fit_floor, DEFAULTS.adapted_sure
     for ceiling in np.arange(0.20, 0.42, 0.02):
-        report(f"FIT_FLOOR {FIT_FLOOR:.2f} and a gap ceiling of {ceiling:.2f} below {ADAPTED_SURE}", rows, talk,
-               lambda r: r["fit"] is not None and r["confidence"] < ADAPTED_SURE and (r["fit"] < FIT_FLOOR or r["gap"] > ceiling))
+        report(f"fit_floor {floor:.2f} and a gap ceiling of {ceiling:.2f} below {sure}", rows, talk,
+               lambda r: r["fit"] is not None and r["confidence"] < sure and (r["fit"] < floor or r["gap"] > ceiling))
 
 
 def applying(rows) -> None:
-    """For adapted models: which commands are applied without asking (`ADAPTED_APPLY`, `ADAPTED_APPLY_GAP` and
-    `ADAPTED_HIGH_GAP` in listening.py), against the score alone at APPLY and HIGH."""
+    """For adapted models: which commands are applied without asking (`Thresholds.adapted_apply`, `adapted_apply_gap`
+    and `adapted_high_gap`), against the score alone at `apply` and `high`."""
+    high, apply = DEFAULTS.high, DEFAULTS.apply
     asked = [r for r in rows if r["condition"] != "talk" and r["decision"] != "repeat" and not r["answer"]]
 
     def line(label, applied) -> None:
@@ -97,13 +103,13 @@ def applying(rows) -> None:
         print(f"{label}: of {len(asked)} commands not asked again, applied without asking {right} right and "
               f"{sum(applied(r) for r in asked) - right} wrong")
 
-    line(f"the score alone at APPLY {APPLY} and HIGH {HIGH}",
-         lambda r: r["confidence_decided"] >= (HIGH if r["destructive"] else APPLY))
+    line(f"the score alone at apply {apply} and high {high}",
+         lambda r: r["confidence_decided"] >= (high if r["destructive"] else apply))
     for sure in (0.65, 0.75, 0.85):
         for gap in np.arange(0.10, 0.18, 0.02):
             for destructive_gap in (gap - 0.04, gap - 0.02, gap):
                 line(f"score {sure:.2f}, gap {gap:.2f}, destructive gap {destructive_gap:.2f}",
-                     lambda r: r["confidence_decided"] >= (HIGH if r["destructive"] else sure)
+                     lambda r: r["confidence_decided"] >= (high if r["destructive"] else sure)
                      or (r["as_heard"] and r["gap"] <= (destructive_gap if r["destructive"] else gap)))
 
 

@@ -13,11 +13,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dialogue.speech.adaptation import (MIN_RECORDINGS, AdaptationError, _read_sendump, _talked_over, _write_s3_3d, adapt,
-                                 enrolment_sentences, missing_tools, speaker_model, speaker_names)
+from dialogue.speech.adaptation import MIN_RECORDINGS, AdaptationError, _read_sendump, _talked_over, _write_s3_3d, adapt, missing_tools
 from dialogue.speech.audio import RATE, Audio, read_wav
 from dialogue.speech.listening import listen
-from dialogue.speech.recognition import PocketSphinxRecognizer, RecognitionError, bundled_models, in_dictionary
+from dialogue.speech.models import bundled_models, in_dictionary
+from dialogue.speech.pocketsphinx_engine import PocketSphinxRecognizer
+from dialogue.speech.profiles import ProfileError, enrolment_sentences, profile_model, profile_names
+from dialogue.speech.recogniser import RecognitionError
 from dialogue.language.understanding import Understanding
 
 from ...espeak import needs_espeak, speak
@@ -147,16 +149,16 @@ def test_the_adapted_model_hears_its_speaker_better_in_noise(profile, understand
 
 
 def test_speakers_are_found_by_name_and_a_broken_profile_is_said(tmp_path):
-    with pytest.raises(AdaptationError, match="There is no speaker called 'dad'.*Nobody has enrolled yet"):
-        speaker_model("dad", tmp_path)
+    with pytest.raises(ProfileError, match="There is no speaker called 'dad'.*Nobody has enrolled yet"):
+        profile_model("dad", tmp_path)
     mum = tmp_path / "mum"
     mum.mkdir()
     (mum / "speaker.json").write_text("{}")
-    assert speaker_names(tmp_path) == ["mum"]
-    with pytest.raises(AdaptationError, match="There is no speaker called 'dad'.*enrolled are: mum"):
-        speaker_model("dad", tmp_path)
-    with pytest.raises(AdaptationError, match="incomplete .*lacks mdef, means"):
-        speaker_model("Mum", tmp_path)
+    assert profile_names(tmp_path) == ["mum"]
+    with pytest.raises(ProfileError, match="There is no speaker called 'dad'.*enrolled are: mum"):
+        profile_model("dad", tmp_path)
+    with pytest.raises(ProfileError, match="incomplete .*lacks mdef, means"):
+        profile_model("Mum", tmp_path)
 
 
 @needs_tools

@@ -9,17 +9,17 @@ import pytest
 from btuf import NullWorld, TreeStore
 from dialogue.speech.audio import RATE, read_wav
 from dialogue.speech.endpoint import FRAME, trim_to_speech
-from dialogue.speech.listening import (ADAPTED_APPLY, ADAPTED_APPLY_GAP, ADAPTED_GAP_CEILING, ADAPTED_HIGH_GAP, ADAPTED_SURE, APPLY,
-                                FIT_FLOOR, HIGH, SURE, Listener, decide, listen)
+from dialogue.speech.listening import Listener, decide, listen
 from dialogue.speech.microphone import Endpointer, PushToTalk
 from dialogue.manager import DialogueManager
-from dialogue.speech.recognition import Hypothesis
+from dialogue.speech.recogniser import Hypothesis
+from dialogue.speech.thresholds import Thresholds
 from dialogue.language.understanding import Understanding
 
 from ...btuf.scripted import ScriptedSkills
 from ...espeak import needs_espeak, speak
 
-
+T = Thresholds()  # the defaults every call below decides with
 
 
 @pytest.fixture(scope="module")
@@ -33,11 +33,20 @@ def test_a_confident_command_is_applied(understanding):
 
 
 def test_destructive_commands_need_high_confidence(understanding):
-    between = (APPLY + HIGH) / 2
+    between = (T.apply + T.high) / 2
     assert decide(Hypothesis("remove step three", between), understanding).decision == "confirm"
     assert decide(Hypothesis("add reach object", between), understanding).decision == "apply"
     assert decide(Hypothesis("remove step three", 0.95), understanding).decision == "apply"
     assert decide(Hypothesis("load pick and place", between), understanding).decision == "confirm"
+
+
+def test_thresholds_passed_in_are_the_ones_that_decide(understanding):
+    hypothesis = Hypothesis("add reach object", 0.9)
+    assert decide(hypothesis, understanding, thresholds=Thresholds(apply=0.95)).decision == "confirm"
+    assert decide(hypothesis, understanding, thresholds=Thresholds(apply=0.95, confirm=0.95)).decision == "repeat"
+    talk = Hypothesis("add reach object", T.sure / 2, fit=0.5)
+    assert decide(talk, understanding).decision != "repeat"
+    assert decide(talk, understanding, thresholds=Thresholds(fit_floor=0.6)).decision == "repeat"
 
 
 def test_unsure_or_empty_or_out_of_grammar_is_asked_again(understanding):
@@ -48,41 +57,41 @@ def test_unsure_or_empty_or_out_of_grammar_is_asked_again(understanding):
 
 
 def test_words_that_fit_the_sounds_badly_are_talk_in_the_room(understanding):
-    unsure, sure = SURE / 2, (SURE + 1) / 2
-    assert decide(Hypothesis("move step two to position one", unsure, fit=FIT_FLOOR / 2), understanding).decision == "repeat"
-    assert decide(Hypothesis("move step two to position one", unsure, fit=FIT_FLOOR * 2), understanding).decision == "confirm"
-    assert decide(Hypothesis("move step two to position one", sure, fit=FIT_FLOOR / 2), understanding).decision == "confirm"
+    unsure, sure = T.sure / 2, (T.sure + 1) / 2
+    assert decide(Hypothesis("move step two to position one", unsure, fit=T.fit_floor / 2), understanding).decision == "repeat"
+    assert decide(Hypothesis("move step two to position one", unsure, fit=T.fit_floor * 2), understanding).decision == "confirm"
+    assert decide(Hypothesis("move step two to position one", sure, fit=T.fit_floor / 2), understanding).decision == "confirm"
     assert decide(Hypothesis("move step two to position one", unsure), understanding).decision == "confirm"  # no garbage path
 
 
 def test_an_adapted_models_gap_also_tells_talk_from_commands(understanding):
-    said, unsure, fits = "add lift object", SURE / 2, FIT_FLOOR * 2
-    wide, narrow = ADAPTED_GAP_CEILING * 2, ADAPTED_GAP_CEILING / 2
+    said, unsure, fits = "add lift object", T.sure / 2, T.fit_floor * 2
+    wide, narrow = T.adapted_gap_ceiling * 2, T.adapted_gap_ceiling / 2
     assert decide(Hypothesis(said, unsure, fit=fits, gap=wide), understanding).decision == "confirm"  # the bundled model's is not read
     assert decide(Hypothesis(said, unsure, fit=fits, gap=wide, adapted=True), understanding).decision == "repeat"
     assert decide(Hypothesis(said, unsure, fit=fits, gap=narrow, adapted=True), understanding).decision == "confirm"
-    assert decide(Hypothesis(said, unsure, fit=FIT_FLOOR / 2, gap=narrow, adapted=True), understanding).decision == "repeat"
-    assert decide(Hypothesis(said, SURE, fit=fits, gap=wide, adapted=True), understanding).decision == "repeat"  # not sure enough
-    assert decide(Hypothesis(said, ADAPTED_SURE, fit=fits, gap=wide, adapted=True), understanding).decision != "repeat"
+    assert decide(Hypothesis(said, unsure, fit=T.fit_floor / 2, gap=narrow, adapted=True), understanding).decision == "repeat"
+    assert decide(Hypothesis(said, T.sure, fit=fits, gap=wide, adapted=True), understanding).decision == "repeat"  # not sure enough
+    assert decide(Hypothesis(said, T.adapted_sure, fit=fits, gap=wide, adapted=True), understanding).decision != "repeat"
 
 
 def test_an_adapted_model_applies_words_that_fit_the_sound_without_asking(understanding):
-    unsure, fits = SURE / 2, FIT_FLOOR * 2
-    between = (ADAPTED_HIGH_GAP + ADAPTED_APPLY_GAP) / 2
+    unsure, fits = T.sure / 2, T.fit_floor * 2
+    between = (T.adapted_high_gap + T.adapted_apply_gap) / 2
 
     def decision(text, gap, adapted=True, confidence=unsure):
         return decide(Hypothesis(text, confidence, fit=fits, gap=gap, adapted=adapted), understanding).decision
 
-    assert decision("add lift object", ADAPTED_APPLY_GAP) == "apply"
-    assert decision("add lift object", ADAPTED_APPLY_GAP, adapted=False) == "confirm"  # the bundled model's gap is not read
-    assert decision("add lift object", ADAPTED_APPLY_GAP * 1.1) == "confirm"
+    assert decision("add lift object", T.adapted_apply_gap) == "apply"
+    assert decision("add lift object", T.adapted_apply_gap, adapted=False) == "confirm"  # the bundled model's gap is not read
+    assert decision("add lift object", T.adapted_apply_gap * 1.1) == "confirm"
     assert decision("remove step three", between) == "confirm"  # destructive: a closer fit is needed
-    assert decision("remove step three", ADAPTED_HIGH_GAP) == "apply"
-    assert decision("add lift objec", ADAPTED_HIGH_GAP) == "confirm"  # a guess from the words is not what was heard
-    # Without the gap, the score: higher than the bundled model's APPLY, the same HIGH.
-    assert decision("add lift object", ADAPTED_GAP_CEILING, confidence=(APPLY + ADAPTED_APPLY) / 2) == "confirm"
-    assert decision("add lift object", ADAPTED_GAP_CEILING, confidence=ADAPTED_APPLY) == "apply"
-    assert decision("remove step three", ADAPTED_GAP_CEILING, confidence=HIGH) == "apply"
+    assert decision("remove step three", T.adapted_high_gap) == "apply"
+    assert decision("add lift objec", T.adapted_high_gap) == "confirm"  # a guess from the words is not what was heard
+    # Without the gap, the score: higher than the bundled model's apply, the same high.
+    assert decision("add lift object", T.adapted_gap_ceiling, confidence=(T.apply + T.adapted_apply) / 2) == "confirm"
+    assert decision("add lift object", T.adapted_gap_ceiling, confidence=T.adapted_apply) == "apply"
+    assert decision("remove step three", T.adapted_gap_ceiling, confidence=T.high) == "apply"
 
 
 def test_words_outside_the_grammar_are_snapped_to_it(understanding):
@@ -179,7 +188,7 @@ def frames_of(samples: np.ndarray):
 
 @needs_espeak
 def test_the_listener_decodes_while_the_person_speaks_and_hears_what_listen_would(tmp_path, understanding):
-    from dialogue.speech.recognition import PocketSphinxRecognizer
+    from dialogue.speech.pocketsphinx_engine import PocketSphinxRecognizer
 
     said = []
     for text in ("add reach object", "run it"):

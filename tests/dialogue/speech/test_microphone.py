@@ -9,6 +9,7 @@ import pytest
 from dialogue.speech.audio import RATE, read_wav
 from dialogue.speech.endpoint import FRAME, trim_to_speech
 from dialogue.speech.microphone import Endpointer, Microphone, MicrophoneError, PushToTalk
+from dialogue.speech.thresholds import Thresholds
 
 from ...espeak import needs_espeak, speak
 
@@ -86,7 +87,7 @@ def test_push_to_talk_keeps_what_is_between_the_presses():
 
 
 def test_push_to_talk_ends_a_forgotten_utterance_at_the_limit():
-    key = PushToTalk(longest_seconds=0.3)
+    key = PushToTalk(thresholds=Thresholds(push_to_talk_seconds=0.3))
     key.toggle()
     heard = [u for u in (key.feed(f) for f in frames_of(tone(1.0))) if u is not None]
     assert len(heard) == 1 and abs(heard[0].seconds - 0.3) < 0.05 and not key.talking
@@ -111,7 +112,7 @@ def test_between_presses_the_endpointer_still_listens():
 
 def test_a_room_that_never_falls_quiet_asks_for_push_to_talk(monkeypatch):
     """Talk all around (the VAD hears voice in every frame): only the length limit ends utterances."""
-    endpointer = Endpointer(longest_seconds=1.0)
+    endpointer = Endpointer(Thresholds(longest_seconds=1.0))
     room = {"talking": True}
     monkeypatch.setattr(endpointer, "_voiced", lambda frame: room["talking"])
     frames = list(frames_of(np.zeros(RATE * 4, dtype=np.int16)))

@@ -12,7 +12,8 @@ import pytest
 
 from dialogue.speech.audio import read_wav
 from dialogue.language.grammar import normalise
-from dialogue.speech.recognition import PocketSphinxRecognizer
+from dialogue.speech.pocketsphinx_engine import PocketSphinxRecognizer
+from dialogue.speech.thresholds import Thresholds
 from dialogue.language.understanding import Understanding
 
 from ...espeak import needs_espeak, speak
@@ -100,12 +101,12 @@ def test_an_utterance_heard_as_nothing_while_the_mean_moves_is_decoded_again(und
         elsewhere = PocketSphinxRecognizer(understanding.grammar)
         elsewhere.decoder.set_cmn("40,3,-1")
         assert elsewhere.recognise(audio).text == words
-        one_pass = PocketSphinxRecognizer(understanding.grammar)
+        never_settling = Thresholds(cmn_settled=float("inf"))  # one pass only, as PocketSphinx alone does
+        one_pass = PocketSphinxRecognizer(understanding.grammar, thresholds=never_settling)
         one_pass.decoder.set_cmn("40,3,-1")
-        one_pass.CMN_SETTLED = float("inf")  # one pass only, as PocketSphinx alone does
         assert one_pass.recognise(audio).text == ""
         settled = PocketSphinxRecognizer(understanding.grammar)
-        settled.utterances = settled.SETTLING_UTTERANCES  # past a session's start, one pass only
+        settled.utterances = Thresholds().settling_utterances  # past a session's start, one pass only
         settled.decoder.set_cmn("40,3,-1")
         assert settled.recognise(audio).text == ""
 

@@ -11,7 +11,8 @@ from pathlib import Path
 import pytest
 
 from dialogue.speech.audio import read_wav
-from dialogue.speech.recognition import RecognitionError, VoskRecognizer, vosk_model_dir
+from dialogue.speech.recogniser import RecognitionError
+from dialogue.speech.vosk_engine import VoskRecognizer, vosk_model_dir
 
 from ...espeak import needs_espeak, speak
 

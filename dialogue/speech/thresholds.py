@@ -1,0 +1,59 @@
+"""Every tuned number of the speech side, in one frozen value passed in where it is used.
+
+`Thresholds()` holds the defaults; a test or a benchmark varies one with
+`Thresholds(fit_floor=0.3)` or `dataclasses.replace(...)` and hands it to
+`decide`, `listen`, `Listener`, the recognisers, the cleaner and the
+endpointer. Each default has one line of why here; the measurements that chose
+them, and the script that made them (tests/benchmarks/tune_speech_rejection.py),
+are in docs/tuning.md.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = ["Thresholds"]
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    """The numbers that turn sound into a decision; see docs/tuning.md for how each was chosen."""
+
+    # Deciding on a hypothesis (`dialogue.speech.listening.decide`).
+    high: float = 0.85  # destructive commands (remove, move, load, new) are applied without asking only above this
+    apply: float = 0.55  # other commands are applied without asking at or above this
+    confirm: float = 0.05  # below this the command is asked again, never confirmed
+    snap: int = 75  # how close (rapidfuzz ratio) misheard words must be to a grammar sentence to be snapped to it
+    fit_floor: float = 0.20  # words fitting the free phones worse than this are talk in the room...
+    sure: float = 0.5  # ...unless the recogniser was at least this sure
+    adapted_gap_ceiling: float = 0.32  # an adapted model's words this far behind free phones are talk too...
+    adapted_sure: float = 0.6  # ...unless it was at least this sure (it hears room talk's phones better as well)
+    adapted_apply: float = 0.75  # an adapted model's score that applies a non-destructive command on its own
+    adapted_apply_gap: float = 0.14  # an adapted model's words heard as said apply at or below this gap...
+    adapted_high_gap: float = 0.12  # ...and destructive ones at or below this
+
+    # Decoding (`dialogue.speech.pocketsphinx_engine`).
+    # Where the cepstral mean starts: where it settled on the tuning voices, near speech at a usual level.
+    cmn_start: str = "64.36,-5.78,-4.85,7.34,-3.98,-1.82,3.67,-9.07,-7.36,-4.61,-1.96,-0.03,-9.81"
+    cmn_settled: float = 1.5  # a mean whose energy moved more than this in one utterance is still settling
+    settling_utterances: int = 3  # only a session's first utterances are decoded a second time
+    phone_loop_weight: float = 2.0  # the phone loop's language weight: free phones, lightly held by the bigram
+
+    # Cleaning (`dialogue.speech.cleaning`).
+    over_subtraction: float = 1.5  # how many times the noise spectrum is taken away
+    keep: float = 0.05  # never below this share of a frame's magnitude, which keeps musical noise down
+    floor_least: float = 1 / 27  # the noise floor is at least this share of the speech's level (29 dB under)...
+    floor_most: float = 1 / 9  # ...and at most this (19 dB under), to mask what denoising leaves
+    learn_seconds: float = 1.0  # the room and the voice are learned from this much of an utterance's start
+
+    # Cutting utterances from a microphone (`dialogue.speech.microphone`).
+    vad_aggressiveness: int = 2  # WebRTC VAD's mode (0 to 3): 2 hears soft speech without firing on hum
+    start_frames: int = 3  # voiced 30 ms frames in a row that start an utterance; single clicks do not
+    end_silence_frames: int = 20  # 600 ms of silence ends one
+    kept_silence_frames: int = 8  # 240 ms of that silence stay with it, as trimming a recording keeps them
+    lead_frames: int = 8  # 240 ms before the speech started stay with it too
+    longest_seconds: float = 12.0  # an utterance the endpointer cuts ends here however it goes on
+    too_noisy_after: int = 2  # utterances in a row that only the length limit ended: time for push-to-talk
+    voiced_over_floor: float = 4.0  # a voiced frame is this many times the room's noise level...
+    voiced_margin: float = 60.0  # ...plus this, since WebRTC's VAD also fires on steady hiss
+    push_to_talk_seconds: float = 20.0  # an utterance between two key presses ends here

@@ -1,6 +1,6 @@
 """Spoken replies through pyttsx3 (espeak-ng on Linux), or none, said once why.
 
-Replies are always printed; speaking them is extra. A `Speaker` speaks on
+Replies are always printed; speaking them is extra. A `VoiceOutput` speaks on
 its own thread so a long reply never holds up the dialogue, and it does
 nothing at all (after one note) when there is no audio output device, no
 espeak-ng, or `--quiet`.
@@ -14,7 +14,7 @@ import queue
 import shutil
 import threading
 
-__all__ = ["Speaker", "audio_output_available"]
+__all__ = ["VoiceOutput", "Speaker", "audio_output_available"]
 
 
 def audio_output_available() -> bool:
@@ -25,7 +25,9 @@ def audio_output_available() -> bool:
     return bool(os.environ.get("PULSE_SERVER")) or (bool(runtime) and os.path.exists(os.path.join(runtime, "pulse", "native")))
 
 
-class Speaker:
+class VoiceOutput:
+    """Replies spoken aloud on a thread of their own, or not at all with a `note` of why."""
+
     def __init__(self, quiet: bool = False) -> None:
         self.note: str | None = None  # why replies are text only, to be said once
         self._queue: queue.Queue[str | None] = queue.Queue()
@@ -49,9 +51,11 @@ class Speaker:
 
     @property
     def speaking(self) -> bool:
+        """Whether replies are spoken (else they are text only)."""
         return self._thread is not None
 
     def say(self, text: str) -> None:
+        """Speak `text` after what is already being said; nothing when replies are text only."""
         if self._thread is not None and text:
             self._queue.put(text)
 
@@ -64,7 +68,11 @@ class Speaker:
                 return
 
     def close(self) -> None:
+        """Stop speaking once what was queued has been said (waiting at most 5 s)."""
         if self._thread is not None:
             self._queue.put(None)
             self._thread.join(timeout=5)
             self._thread = None
+
+
+Speaker = VoiceOutput  # btuf_cli/talk.py's name for it; "speaker" otherwise means an enrolled person

@@ -37,6 +37,7 @@ def speech_region(samples: np.ndarray, aggressiveness: int = 2) -> tuple[int, in
 
 
 def trim_to_speech(audio: Audio, aggressiveness: int = 2) -> Audio:
+    """`audio` cut to its speech and the margin either side; all of it when no speech is found."""
     region = speech_region(audio.samples, aggressiveness)
     if region is None:
         return audio

@@ -9,18 +9,23 @@ from here, so it is kept under that name; new code imports
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from .pocketsphinx_engine import PocketSphinxRecognizer
 from .profiles import profile_model_for
 from .recogniser import Recognizer, RecognitionError
 from .thresholds import Thresholds
 from .vosk_engine import VoskRecognizer, vosk_model_dir
 
+if TYPE_CHECKING:
+    from ..language.understanding import Understanding
+
 __all__ = ["make_recognizer", "speaker_model_for"]
 
 speaker_model_for = profile_model_for  # the command line's name for it (btuf_cli)
 
 
-def make_recognizer(asr: str, understanding, vosk_model: str | None = None, speaker: str | None = None,
+def make_recognizer(asr: str, understanding: Understanding, vosk_model: str | None = None, speaker: str | None = None,
                     thresholds: Thresholds = Thresholds()) -> Recognizer:
     """The recogniser a command line asked for: "pocketsphinx" (built in) or "vosk" (needs a model).
 

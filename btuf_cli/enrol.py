@@ -16,7 +16,7 @@ from pathlib import Path
 from btuf import BTUFError
 from btuf.store import slug
 
-EXIT_OK = 0
+from .common import EXIT_OK
 
 
 def cmd_enrol(args: argparse.Namespace) -> int:
@@ -84,6 +84,7 @@ def _from_microphone(sentences: list[str]):
 
 
 def cmd_sentences() -> int:
+    """Print the enrolment sentences, numbered, in the order they are read."""
     from dialogue.speech.adaptation import enrolment_sentences
 
     for number, sentence in enumerate(enrolment_sentences(), 1):
@@ -91,7 +92,7 @@ def cmd_sentences() -> int:
     return EXIT_OK
 
 
-def add_enrol(commands) -> None:
+def add_commands(commands) -> None:
     enrol = commands.add_parser("enrol", help="teach the recogniser one speaker's voice",
                                 description=cmd_enrol.__doc__,
                                 epilog="Needs Debian's sphinxtrain, sphinxbase-utils and pocketsphinx packages.")

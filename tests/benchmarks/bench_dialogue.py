@@ -21,10 +21,9 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from btuf import TreeStore, files  # noqa: E402
-from dialogue.manager import DialogueManager  # noqa: E402
+from dialogue.session import SessionOptions, open_session  # noqa: E402
 from dialogue.transcript import read_transcript, replay  # noqa: E402
 from skills import load_registry  # noqa: E402
-from skills.world import SimWorld  # noqa: E402
 
 TRANSCRIPTS = ROOT / "tests" / "transcripts"
 
@@ -46,8 +45,8 @@ def main() -> None:
                 opts = {words[i].lstrip("-"): words[i + 1] for i in range(0, len(words), 2)}
                 start = files.load(ROOT / opts["tree"], registry) if "tree" in opts else None
                 folder = Path(scratch) / f"{round_}-{path.stem}"
-                manager = DialogueManager(registry, folder / "session", store=TreeStore(folder / "store"), start=start,
-                                          world_factory=lambda: SimWorld(opts.get("scenario", "base")))
+                manager = open_session(SessionOptions(folder / "session", scenario=opts.get("scenario", "base"),
+                                                      store=TreeStore(folder / "store"), start=start, registry=registry))
                 timed = []
                 original = manager.handle
 

@@ -62,9 +62,9 @@ def test_folder_and_missing_file(tmp_path):
 def test_every_command_has_help():
     import argparse
 
-    from btuf_cli.main import _parser
+    from btuf_cli.main import build_parser
 
-    subparsers = next(a for a in _parser()._actions if isinstance(a, argparse._SubParsersAction))
+    subparsers = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
     assert {"check", "show", "demo"} <= set(subparsers.choices)
     helps = {choice.dest: choice.help for choice in subparsers._choices_actions}
     for command, parser in subparsers.choices.items():

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from btuf import TreeStore, files
-from btuf_cli.talk import run_transcript
+from dialogue.session import SessionOptions, run_transcript
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
@@ -30,9 +30,9 @@ def options(path: Path) -> dict[str, str]:
 def replay_file(path: Path, tmp_path: Path, registry, store=None):
     opts = options(path)
     start = files.load(ROOT / opts["tree"], registry) if "tree" in opts else None
-    return run_transcript(path, scenario=opts.get("scenario", "base"), seed=int(opts.get("seed", 0)),
-                          store=store or TreeStore(tmp_path / "store"), session=tmp_path / "session",
-                          start=start, registry=registry)
+    return run_transcript(path, SessionOptions(tmp_path / "session", scenario=opts.get("scenario", "base"),
+                                               seed=int(opts.get("seed", 0)), store=store or TreeStore(tmp_path / "store"),
+                                               start=start, registry=registry))
 
 
 @pytest.mark.parametrize("path", TRANSCRIPTS, ids=[p.stem for p in TRANSCRIPTS])

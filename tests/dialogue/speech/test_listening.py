@@ -118,7 +118,7 @@ def test_repeat_changes_nothing_and_cancels_a_question(tmp_path, understanding):
 
 @needs_espeak
 def test_a_voice_session_replays_from_wav_files(tmp_path, registry):
-    from btuf_cli.talk import run_transcript
+    from dialogue.session import SessionOptions, run_transcript
 
     lines = {"free.wav": "add free arm reach object and grasp object", "yes.wav": "yes", "lift.wav": "add lift object",
              "show.wav": "show the tree"}
@@ -126,8 +126,8 @@ def test_a_voice_session_replays_from_wav_files(tmp_path, registry):
         speak(text, tmp_path / name, rate=160)
     transcript = tmp_path / "voice.txt"
     transcript.write_text("@free.wav\n@yes.wav\n@lift.wav\n@show.wav\n")
-    manager_, result = run_transcript(transcript, scenario="base", seed=0, store=TreeStore(tmp_path / "store"),
-                                      session=tmp_path / "session", registry=registry)
+    manager_, result = run_transcript(transcript, SessionOptions(tmp_path / "session", store=TreeStore(tmp_path / "store"),
+                                                                 registry=registry))
     heard = [turn.heard for _line, turn in result.turns]
     assert len(heard) == 4 and any(heard)  # every file was a turn; what each was heard as is the benchmark's business
     steps = [n.skill for n in manager_.tree.nodes() if n.kind.value == "action" and n.skill != "Idler"]

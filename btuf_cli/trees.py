@@ -1,0 +1,114 @@
+"""`btuf check`, `show` and `run`: what a tree file is, what it looks like, and what it does on the arm."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from btuf import BTUFError, files, text_tree
+
+from .common import EXIT_FAILED, EXIT_OK, add_world_options, draw, registry, report_json, report_picture
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    """Validate a tree file against the schema, the base structure and the skills."""
+    tree = files.load(args.tree, registry())
+    if args.json:
+        print(json.dumps({"file": args.tree, "ok": True, "name": tree.name, "mode": tree.mode.value, "tbtn": tree.tbtn}))
+    else:
+        print(f"{args.tree}: OK — '{tree.name}', {tree.mode.value} tree, {tree.tbtn} nodes.")
+    return EXIT_OK
+
+
+def cmd_show(args: argparse.Namespace) -> int:
+    """Print a tree as text and, with --picture, draw it."""
+    skills = registry()
+    tree = files.load(args.tree, skills)
+    print(text_tree(tree, skills))
+    if args.picture:
+        report_picture(draw(tree, args.picture, skills))
+    return EXIT_OK
+
+
+def _account(tree, skills, report) -> str:
+    """A readable account of one run: each step that ran, then the outcome."""
+    from btuf.guided import addresses
+
+    names = addresses(tree)
+    marks = {"success": "done", "failure": "FAILED", "running": "interrupted"}
+    lines = []
+    for node in tree.nodes():
+        status = report.statuses.get(node.id)
+        if node.is_leaf and node.kind.value == "action" and status in marks:
+            lines.append(f"  {names.get(node.id, node.id):<12} {skills.name(node.skill):<26} {marks[status]}")
+    if report.outcome == "success":
+        verdict = "The task succeeded" + ("" if report.behaviour in (None, "main") else f" (through {report.behaviour})") + "."
+    elif report.outcome == "stopped":
+        verdict = "Stopped."
+    else:
+        verdict = f"The task failed at {report.failed_node or 'a step'}: {report.reason}"
+    lines.append(f"{verdict} {report.ticks} ticks, {report.sim_seconds:.1f} s simulated in {report.wall_seconds:.2f} s, "
+                 f"{report.collisions} collision{'s' if report.collisions != 1 else ''}.")
+    return "\n".join(lines)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """Run a tree on the simulated arm and report what the behaviour did."""
+    from btuf import Runner
+    from skills.world import SimWorld
+
+    skills = registry()
+    tree = files.load(args.tree, skills)
+    if args.runs < 1:
+        raise BTUFError("--runs must be at least 1")
+    reports = []
+    world = SimWorld(args.scenario, seed=args.seed, gui=args.gui)  # one world, kept between runs
+    try:
+        for number in range(1, args.runs + 1):
+            runner = Runner(tree, skills, context=world, world=world)
+            try:
+                report = runner.run()
+            except KeyboardInterrupt:  # Ctrl-C is "stop": the arm freezes, the report says so
+                runner.stop()
+                report = runner.run()
+            reports.append(report)
+            if not args.json:
+                print(f"Run {number} of {args.runs} in the '{args.scenario}' scenario (seed {args.seed}):" if args.runs > 1
+                      else f"Run in the '{args.scenario}' scenario (seed {args.seed}):")
+                print(_account(tree, skills, report))
+                if args.picture is not False:
+                    out = Path(args.picture or f"out/run/{Path(args.tree).stem}-{number}.png")
+                    report_picture(draw(tree, out, skills, statuses=report.statuses))
+            if report.outcome == "stopped":
+                break
+    finally:
+        world.close()
+    if args.json:
+        data = [report_json(r) for r in reports]
+        print(json.dumps(data if args.runs > 1 else data[0]))
+    return EXIT_OK if all(r.outcome == "success" for r in reports) else EXIT_FAILED
+
+
+def add_commands(commands) -> None:
+    check = commands.add_parser("check", help="validate a tree file", description=cmd_check.__doc__)
+    check.add_argument("tree", help="a .yaml or .json tree file")
+    check.add_argument("--json", action="store_true", help="print the result as JSON")
+    check.set_defaults(func=cmd_check)
+
+    show = commands.add_parser("show", help="print a tree and draw it", description=cmd_show.__doc__)
+    show.add_argument("tree", help="a .yaml or .json tree file")
+    show.add_argument("--picture", metavar="FILE", help="also draw it to FILE (.png or .svg)")
+    show.set_defaults(func=cmd_show)
+
+    run = commands.add_parser("run", help="run a tree on the simulated arm", description=cmd_run.__doc__,
+                              epilog="Exit status: 0 when every run succeeded, 2 when one failed or was stopped, 1 on bad input.")
+    run.add_argument("tree", help="a .yaml or .json tree file")
+    add_world_options(run, gui=False)
+    run.add_argument("--runs", type=int, default=1, help="run it N times; the world is kept between runs")
+    run.add_argument("--gui", action="store_true", help="show the arm in a window, in real time")
+    run.add_argument("--json", action="store_true", help="print the run report as JSON (a list when --runs > 1)")
+    run.add_argument("--picture", nargs="?", const=None, default=None, metavar="FILE",
+                     help="where to draw the tree coloured by the run (default: out/run/TREE-N.png)")
+    run.add_argument("--no-picture", dest="picture", action="store_const", const=False, help="do not draw the tree")
+    run.set_defaults(func=cmd_run)

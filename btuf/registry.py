@@ -1,10 +1,16 @@
 """The skill registry: one manifest of every skill, read by everything else.
 
 A `SkillSpec` says what a skill is (id, action or condition, the names people
-say, what it needs and what it achieves). A factory — registered beside the
-spec by whoever implements the skill — builds the py_trees behaviour. The
-core validates trees against the specs and builds through the factories; it
+say, what it needs and what it achieves). A factory — bound to the spec by
+whoever implements the skill — builds the py_trees behaviour. The core
+validates trees against the specs and builds through the factories; it
 never imports an implementation (those live in `skills/`).
+
+As in BehaviorTree.CPP's factory, an id is registered once: a plugin may add
+skills but never silently replace one (`DuplicateSkill`), and a skill gets
+one implementation unless a test double replaces it on purpose.
+`unimplemented()` names the skills nothing can run yet, so a loader can
+refuse them before any tree runs (`MissingImplementation`).
 """
 
 from __future__ import annotations
@@ -17,10 +23,26 @@ from rapidfuzz import fuzz, process
 
 from .errors import BTUFError, RunError, UnknownSkill
 
-__all__ = ["SkillKind", "SkillSpec", "SkillRegistry", "BehaviourFactory"]
+__all__ = ["SkillKind", "SkillSpec", "SkillRegistry", "BehaviourFactory", "DuplicateSkill", "MissingImplementation"]
 
 # factory(node_id, spec, context) -> py_trees.behaviour.Behaviour
 BehaviourFactory = Callable[[str, "SkillSpec", Any], Any]
+
+
+class DuplicateSkill(BTUFError):
+    """A skill id registered twice, or a second implementation bound to one skill."""
+
+    def __init__(self, message: str, skill_id: str) -> None:
+        super().__init__(message)
+        self.skill_id = skill_id
+
+
+class MissingImplementation(BTUFError):
+    """Skills in the manifest that no code implements."""
+
+    def __init__(self, message: str, skill_ids: tuple[str, ...]) -> None:
+        super().__init__(message)
+        self.skill_ids = skill_ids
 
 
 class SkillKind(str, Enum):
@@ -74,6 +96,11 @@ class SkillSpec:
             achieves=strings("achieves"),
         )
 
+    def to_json(self) -> dict[str, Any]:
+        """The manifest entry as `btuf skills --json` prints it."""
+        return {"id": self.id, "kind": self.kind.value, "name": self.name, "spoken": list(self.spoken),
+                "description": self.description, "needs": list(self.needs), "achieves": list(self.achieves)}
+
 
 @dataclass
 class SkillRegistry:
@@ -90,17 +117,25 @@ class SkillRegistry:
         return registry
 
     def register(self, spec: SkillSpec, factory: BehaviourFactory | None = None) -> None:
-        """Add a skill (or give an existing one its implementation)."""
+        """Add a new skill, with its implementation if given; an id already registered is refused."""
         existing = self._specs.get(spec.id)
-        if existing is not None and existing.kind is not spec.kind:
-            raise BTUFError(f"Skill {spec.id} is already registered as a {existing.kind}")
+        if existing is not None:
+            raise DuplicateSkill(f"The skill {spec.id} is already registered (as a {existing.kind}); "
+                                 "a skill package may add skills but not replace one.", spec.id)
         self._specs[spec.id] = spec
         if factory is not None:
             self._factories[spec.id] = factory
 
-    def implement(self, skill_id: str, factory: BehaviourFactory) -> None:
+    def implement(self, skill_id: str, factory: BehaviourFactory, *, replace: bool = False) -> None:
+        """Bind the code that builds a registered skill's behaviour; a second binding needs `replace=True`."""
         self.spec(skill_id)
+        if skill_id in self._factories and not replace:
+            raise DuplicateSkill(f"The skill {skill_id} already has an implementation.", skill_id)
         self._factories[skill_id] = factory
+
+    def unimplemented(self) -> tuple[str, ...]:
+        """Ids of the registered skills with no implementation bound, in manifest order."""
+        return tuple(s.id for s in self if s.id not in self._factories)
 
     def __contains__(self, skill_id: object) -> bool:
         return skill_id in self._specs
@@ -135,9 +170,6 @@ class SkillRegistry:
         choices = {s.id: f"{s.id} {' '.join(s.spoken)}".lower() for s in self}
         matches = process.extract(str(text).lower(), choices, scorer=fuzz.WRatio, limit=limit, score_cutoff=60)
         return tuple(key for _choice, _score, key in matches)
-
-    def has_factory(self, skill_id: str) -> bool:
-        return skill_id in self._factories
 
     def create(self, skill_id: str, node_id: str, context: Any = None) -> Any:
         """Build the behaviour for one leaf through the skill's factory."""

@@ -12,9 +12,7 @@ def cmd_skills(args: argparse.Namespace) -> int:
     """List every skill the robot knows: its id, kind, the names people say, what it needs and achieves."""
     skills = list(registry())
     if args.json:
-        print(json.dumps({"skills": [{"id": s.id, "kind": s.kind.value, "name": s.name, "spoken": list(s.spoken),
-                                      "description": s.description, "needs": list(s.needs),
-                                      "achieves": list(s.achieves)} for s in skills]}))
+        print(json.dumps({"skills": [spec.to_json() for spec in skills]}))
         return EXIT_OK
     for kind in ("action", "condition"):
         print(f"{kind.capitalize()}s:")

@@ -49,10 +49,9 @@ class CartesianMotion:
         self._leg = 0
         self._t = 0.0
         self._settle = 0
-        self.expected_seconds = sum(self._leg_ticks(a, b) for a, b in self.legs) * TICK_SECONDS
 
     @staticmethod
-    def _leg_ticks(a: Waypoint, b: Waypoint, speed: float = 0.3) -> int:
+    def _leg_ticks(a: Waypoint, b: Waypoint, speed: float) -> int:
         # Pure turns still take time: count 0.5 rad of rotation like 0.1 m of travel.
         angle = pybullet.getAxisAngleFromQuaternion(pybullet.getDifferenceQuaternion(a.orientation, b.orientation))[1]
         distance = math.dist(a.position, b.position) + 0.2 * abs(angle)
@@ -101,7 +100,6 @@ class JointMotion:
         start = world.joint_angles()
         self.legs = list(zip([start, *poses[:-1]], poses))
         self.ticks_per_leg = max(1, round(seconds / TICK_SECONDS))
-        self.expected_seconds = len(self.legs) * seconds
         self._tick = 0
 
     def advance(self) -> bool:

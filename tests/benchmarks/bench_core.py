@@ -36,7 +36,7 @@ def leaf(spec_id, kind):
 def registry_with_scripted_leaves():
     registry = load_registry(plugins=False)
     for spec in list(registry):
-        registry.implement(spec.id, lambda node_id, spec, context: leaf(spec.id, spec.kind.value))
+        registry.implement(spec.id, lambda node_id, spec, context: leaf(spec.id, spec.kind.value), replace=True)
     return registry
 
 

@@ -54,7 +54,7 @@ class ScriptedSkills:
     def registry(self) -> SkillRegistry:
         registry = load_registry(plugins=False)
         for spec in list(registry):
-            registry.implement(spec.id, self._factory)
+            registry.implement(spec.id, self._factory, replace=True)
         return registry
 
     def _factory(self, node_id, spec, context):

@@ -11,8 +11,10 @@ bootstrap:
 demo: bootstrap
 	$(BTUF) demo
 
+# pytest, then the wheel installed outside the checkout runs parse, check and the demo (scripts/check_wheel.sh).
 test: bootstrap
 	$(VENV)/bin/python -m pytest
+	PYTHON=$(VENV)/bin/python scripts/check_wheel.sh
 
 bench: bootstrap
 	$(VENV)/bin/python tests/benchmarks/bench_core.py

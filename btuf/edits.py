@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import Sequence, Union
 
+from .applied import Applied
 from .errors import EditError, WrongSkillKind
 from .guided import (
     behaviour,
@@ -89,16 +90,6 @@ class AddAlternative:
 
 
 Edit = Union[AddAction, AddCondition, AddChain, Remove, Move, AddAlternative]
-
-
-@dataclass(frozen=True, slots=True)
-class Applied:
-    tree: Tree
-    messages: tuple[str, ...]
-
-    @property
-    def message(self) -> str:
-        return " ".join(self.messages)
 
 
 def apply(tree: Tree, edit: object, registry: SkillRegistry) -> Applied:

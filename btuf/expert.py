@@ -14,7 +14,7 @@ from typing import Union
 from .errors import EditError, NoSuchTarget
 from .guided import with_article
 from .model import COMPOSITES, DECORATORS, LEAVES, IdSource, Kind, Mode, Node, Tree, find_path, replace_node
-from .edits import Applied
+from .applied import Applied
 from .registry import SkillRegistry
 from .targets import NodeRef, Target, resolve
 

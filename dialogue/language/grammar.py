@@ -25,7 +25,8 @@ __all__ = ["Grammar", "GrammarError", "Match", "Slot", "FreeSlot", "NumberSlot",
 
 
 def source_path() -> Path:
-    return Path(__file__).resolve().parents[2] / "grammars" / "btuf.jsgf"
+    from importlib import resources  # the grammar ships in the `grammars` package, in a checkout or a wheel
+    return Path(str(resources.files("grammars").joinpath("btuf.jsgf")))
 
 
 class GrammarError(Exception):

@@ -63,7 +63,8 @@ class AdaptationError(RecognitionError):
 
 
 def enrolment_sentences() -> list[str]:
-    path = Path(__file__).resolve().parents[2] / "grammars" / "enrolment.txt"
+    from importlib import resources  # the sentences ship in the `grammars` package, in a checkout or a wheel
+    path = Path(str(resources.files("grammars").joinpath("enrolment.txt")))
     lines = path.read_text(encoding="utf-8").splitlines()
     return [line.strip() for line in lines if line.strip() and not line.startswith("#")]
 

@@ -3,5 +3,8 @@
 `language/` is what the words mean (grammar, parser, intents, understanding);
 `speech/` is hearing and speaking (audio, recognisers, the decision from a
 hypothesis, spoken replies); `manager` is the dialogue as a state machine;
-`transcript` replays sessions. `language` never imports `speech`.
+`transcript` reads and replays transcripts; `session` is the wiring the
+command line, the demo and the tests share (`SessionOptions`,
+`run_transcript`); `demo/` holds the demo's transcripts (package data).
+`language` never imports `speech`.
 """

@@ -18,6 +18,10 @@ The scene (metres, world frame):
 Collisions: every new contact between an arm link and the table or the
 obstacle is counted, unless a skill declared that body intended
 (`intend_contact`), as RemoveObstacleWithGripper does for the obstacle.
+
+It runs a little over 350 lines because it is one concept, the scene and
+its one PyBullet connection (building, stepping, sensing, contacts); the
+motions, facts and behaviours that use it are modules of their own.
 """
 
 from __future__ import annotations

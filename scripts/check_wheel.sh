@@ -33,7 +33,7 @@ wheel=$(ls "$scratch"/dist/btuf-*.whl)
 say "built in $((SECONDS - started)) s; installing $(basename "$wheel") into a fresh venv in $scratch"
 "$PYTHON" -m venv "$scratch/venv"
 venv="$scratch/venv"
-install() { "$venv/bin/python" -m pip install -q "${offline[@]}" "$wheel" >"$scratch/pip.log" 2>&1; }
+install() { "$venv/bin/python" -m pip install -q --no-compile "${offline[@]}" "$wheel" >"$scratch/pip.log" 2>&1; }
 if ! install; then
   say "filling the wheelhouse $wheelhouse with BTUF's dependencies (once per machine or new dependency)"
   "$PYTHON" -m pip download -q --disable-pip-version-check -d "$wheelhouse" "$wheel" >"$scratch/pip.log" 2>&1 \

@@ -29,8 +29,9 @@ class ProfileError(RecognitionError):
 
 def enrolment_sentences() -> list[str]:
     """The sentences a person reads aloud to enrol (grammars/enrolment.txt), none of them a command."""
-    path = Path(__file__).resolve().parents[2] / "grammars" / "enrolment.txt"
-    lines = path.read_text(encoding="utf-8").splitlines()
+    from importlib import resources  # the sentences ship in the `grammars` package, in a checkout or a wheel
+
+    lines = resources.files("grammars").joinpath("enrolment.txt").read_text(encoding="utf-8").splitlines()
     return [line.strip() for line in lines if line.strip() and not line.startswith("#")]
 
 

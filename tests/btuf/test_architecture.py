@@ -102,12 +102,8 @@ def _importers(graph: dict[str, set[str]], prefix: str) -> dict[str, set[str]]:
 
 # The one cycle left on this branch, which the speech side's restructuring (issue 13) removes by
 # moving the shared models and profiles out of both modules. Delete this line when that lands.
-BEING_REMOVED = {("dialogue.speech.adaptation", "dialogue.speech.recognition")}
-
-
 def test_the_import_graph_has_no_cycle():
-    cycles = [c for c in _cycles(import_graph()) if tuple(sorted(set(c))) not in BEING_REMOVED]
-    assert cycles == []
+    assert _cycles(import_graph()) == []
 
 
 def test_the_graph_sees_lazy_and_relative_imports():

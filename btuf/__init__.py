@@ -47,7 +47,7 @@ from .teaching_history import Change, RunSummary, TeachingHistory, run_record
 from .targets import After, Alternative, Before, Condition, Index, Last, Named, NodeRef, Step
 from .validate import check_tree, tree_warnings
 
-__version__ = "0.1.0"
+from .version import __version__
 
 __all__ = [
     # model

@@ -40,6 +40,7 @@ import jsonschema
 import yaml
 
 from .errors import BTUFError
+from .version import __version__
 from .files import MAX_FILE_BYTES, _schema_message, tree_from_dict, tree_to_dict
 from .safe_parse import decode_text, looks_like_pickle, parse_text
 from .model import LEAVES, Tree
@@ -87,7 +88,6 @@ class Provenance:
 
     @classmethod
     def now(cls, session: str | None = None, history: tuple[str, ...] | list[str] = ()) -> "Provenance":
-        from . import __version__  # late: the package imports this module while it starts
 
         stamp = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
         return cls(stamp, __version__, session, tuple(history))

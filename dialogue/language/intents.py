@@ -1,203 +1,324 @@
-"""What a parse means: the grammar's `Match` tree turned into intents (DESIGN.md §6).
+"""What a phrase asks for: one frozen value per DESIGN.md §6 intent, and which of them edit the tree.
 
-One method per rule of grammars/btuf.jsgf, as in a lark transformer. An
-intent is a plain dict in exactly the shape `btuf parse --json` prints:
+The interpreter (`dialogue.language.interpreter`) makes these; the dialogue
+manager dispatches on their type; `dialogue.commands` turns the edits into
+core edits. At the edge, `to_json()` gives exactly the §6 JSON that
+`btuf parse --json` prints:
 
-    {"intent": "add_action", "skill": "ReachObjectWithArm", "at": null}
-    {"intent": "remove", "target": {"step": 3}}
+    AddAction("ReachObjectWithArm").to_json() == {"intent": "add_action", "skill": "ReachObjectWithArm", "at": None}
+    Remove(StepNumber((3,))).to_json() == {"intent": "remove", "target": {"step": 3}}
 
-`at` is null (append), {"index": N}, {"before": ID} or {"after": ID};
-a target is {"step": N} ("2.1" inside a chain), {"condition": N},
-{"alternative": N}, {"name": ID} or {"last": true}.
+`at` is a `Position` or None (append); a `Target` names a step, a goal
+condition, an alternative, a skill or the last step. Which intents edit
+the tree, change it at all, or are destructive is said once, at the end.
+
+For now each intent is also a read-only dict of its §6 JSON, so code that
+still reads intents as dicts (`intent["intent"]`, `json.dumps(intent)`,
+`== {"intent": "undo"}`: the command line, `dialogue.transcript`, the
+speech tests and benchmarks) keeps working; drop `dict` from `Intent`'s
+bases once they read attributes and call `to_json()`.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from dataclasses import dataclass, fields
+from typing import Any, ClassVar, Iterable, NoReturn, Union
 
-from btuf.guided import behaviours, steps_node
-from btuf.model import Tree
-
-from .grammar import Match
-
-__all__ = ["Interpreter", "NotMeaningful"]
-
-Intent = dict[str, Any]
-
-
-class NotMeaningful(Exception):
-    """The words parse, but do not make sense as said ("before step 2.1" of an action list)."""
+__all__ = [
+    "Intent", "AddAction", "AddCondition", "AddChain", "Remove", "Move", "AddAlternative", "Undo", "Redo", "New", "Save",
+    "Load", "Execute", "Stop", "Show", "ListSkills", "Help", "Yes", "No", "INTENTS",
+    "AtIndex", "BeforeSkill", "AfterSkill", "Position", "StepNumber", "ConditionNumber", "AlternativeNumber", "SkillName",
+    "LastStep", "Target", "is_edit", "changes_tree", "is_destructive", "is_answer", "intents_to_json",
+]
 
 
-def _number(match: Match | None) -> tuple[int, ...] | None:
-    if match is None:
-        return None
-    number = match.find("number") or match.find("ordinal")
-    return tuple(number.value) if number is not None else None
+# -- where: positions and targets -------------------------------------------------------------
 
 
-def _step_value(path: tuple[int, ...]) -> int | str:
-    return path[0] if len(path) == 1 else ".".join(map(str, path))
+@dataclass(frozen=True)
+class AtIndex:
+    index: int  # 1-based, as people say it
+
+    def to_json(self) -> dict[str, Any]:
+        return {"index": self.index}
 
 
-class Interpreter:
-    """Turns the parse of one utterance into a list of intents."""
+@dataclass(frozen=True)
+class BeforeSkill:
+    skill: str
 
-    def __init__(self, tree: Tree | None = None) -> None:
-        self.tree = tree  # the current tree, when known: resolves "put X before Y" (move or insert)
+    def to_json(self) -> dict[str, Any]:
+        return {"before": self.skill}
 
-    def utterance(self, match: Match) -> list[Intent]:
-        intents: list[Intent] = []
-        for command in match.find_all("command"):
-            inner = command.children[0]
-            intents.extend(getattr(self, inner.rule)(inner))
-        return intents
 
-    # -- edits -------------------------------------------------------------------------
+@dataclass(frozen=True)
+class AfterSkill:
+    skill: str
 
-    def add_action(self, match: Match) -> list[Intent]:
-        skills = [a.value for a in match.child("actions").find_all("action")]
-        return self._placed(skills, self.position(match.child("position")))
+    def to_json(self) -> dict[str, Any]:
+        return {"after": self.skill}
 
-    def _placed(self, skills: list[str], at: dict | None) -> list[Intent]:
-        """Several actions said together keep their order wherever the first goes."""
-        intents = []
-        for i, skill in enumerate(skills):
-            if i == 0 or at is None or "before" in at:
-                where = at
-            elif "index" in at:
-                where = {"index": at["index"] + i}
-            else:
-                where = {"after": skills[i - 1]}
-            intents.append({"intent": "add_action", "skill": skill, "at": where})
-        return intents
 
-    def add_condition(self, match: Match) -> list[Intent]:
-        return [{"intent": "add_condition", "condition": c.value} for c in match.find_all("condition")]
+Position = Union[AtIndex, BeforeSkill, AfterSkill]  # None is "at the end"
 
-    def add_chain(self, match: Match) -> list[Intent]:
-        clause = match.child("check_clause")
-        condition = clause.child("condition", "negated")
-        actions = [a.value for a in clause.child("actions").find_all("action")]
-        robust = match.child("robust")
-        replace = self.target(robust.child("target")) if robust is not None else None
-        return [{
-            "intent": "add_chain", "condition": condition.value, "actions": actions,
-            "at": self.position(match.child("position")), "replace": replace,
-        }]
 
-    def add_alternative(self, match: Match) -> list[Intent]:
-        return [{"intent": "add_alternative", "name": match.find("tree_name").value}]
+@dataclass(frozen=True)
+class StepNumber:
+    path: tuple[int, ...]  # (2,) is step 2; (2, 1) is "step 2.1", inside the chain at step 2
 
-    def remove(self, match: Match) -> list[Intent]:
-        target = match.child("target")
-        if target is None:  # "remove alternative 2"
-            return [{"intent": "remove", "target": {"alternative": _number(match)[0]}}]
-        return [{"intent": "remove", "target": self.target(target)}]
+    def to_json(self) -> dict[str, Any]:
+        return {"step": self.path[0] if len(self.path) == 1 else ".".join(map(str, self.path))}
 
-    def move(self, match: Match) -> list[Intent]:
-        target = self.target(match.child("target"))
-        where = match.child("position_or_index", "position")
-        if where is not None and where.rule == "position_or_index":
-            at = self.position(where.child("position")) if where.child("position") else self._index_or_end(where)
-        else:
-            at = self.position(where)
-        verb = match.words[0]
-        skill = target.get("name")
-        if verb in ("put", "place") and skill and not self._in_tree(skill):
-            # "put lift object before inspect object": a step not in the tree yet is inserted, not moved.
-            return self._placed([skill], at)
-        return [{"intent": "move", "target": target, "at": at}]
 
-    def _index_or_end(self, match: Match) -> dict | None:
-        if match.words and match.words[-1] in ("end",):
-            return None
-        if match.words and match.words[-1] in ("start", "beginning", "front"):
-            return {"index": 1}
-        return {"index": _number(match)[0]}
+@dataclass(frozen=True)
+class ConditionNumber:
+    number: int
 
-    def _in_tree(self, skill: str) -> bool:
-        return self.tree is not None and any(n.skill == skill for n in self.tree.nodes())
+    def to_json(self) -> dict[str, Any]:
+        return {"condition": self.number}
 
-    # -- positions and targets -----------------------------------------------------------
 
-    def position(self, match: Match | None) -> dict | None:
-        if match is None:
-            return None
-        kind = match.children[0]
-        if kind.rule == "at_index":
-            return {"index": _number(kind)[0]}
-        if kind.rule == "at_start":
-            return {"index": 1}
-        if kind.rule == "at_end":
-            return None
-        target = self.target(kind.child("target"))
-        side = kind.rule  # "before" or "after"
-        if "name" in target:
-            return {side: target["name"]}
-        if "step" in target and isinstance(target["step"], int):
-            return {"index": target["step"] + (1 if side == "after" else 0)}
-        if "last" in target and self.tree is not None:
-            steps = len(steps_node(behaviours(self.tree)[0]).children)
-            return {"index": steps + (1 if side == "after" else 0)} if steps else None
-        raise NotMeaningful(f"I can put things {side} a step given by its number or its name.")
+@dataclass(frozen=True)
+class AlternativeNumber:
+    number: int
 
-    def target(self, match: Match) -> dict:
-        kind = match.children[0]
-        if kind.rule == "step_target":
-            return {"step": _step_value(_number(kind))}
-        if kind.rule == "condition_target":
-            return {"condition": _number(kind)[0]}
-        if kind.rule == "alternative_target":
-            return {"alternative": _number(kind)[0]}
-        if kind.rule == "last_target":
-            return {"last": True}
-        named = kind.child("check", "action", "condition")
-        return {"name": named.value}
+    def to_json(self) -> dict[str, Any]:
+        return {"alternative": self.number}
 
-    # -- the session ---------------------------------------------------------------------
 
-    def undo(self, match: Match) -> list[Intent]:
-        return [self._counted("undo", match)]
+@dataclass(frozen=True)
+class SkillName:
+    """The step with this skill, or the chain whose condition it is."""
 
-    def redo(self, match: Match) -> list[Intent]:
-        return [self._counted("redo", match)]
+    skill: str
 
-    def _counted(self, intent: str, match: Match) -> Intent:
-        count = match.child("count")
-        if count is None:
-            return {"intent": intent}
-        steps = {"once": 1, "twice": 2}.get(count.words[0]) or _number(count)[0]
-        return {"intent": intent, "steps": steps} if steps != 1 else {"intent": intent}
+    def to_json(self) -> dict[str, Any]:
+        return {"name": self.skill}
 
-    def new(self, match: Match) -> list[Intent]:
-        name = match.find("tree_name")
-        return [{"intent": "new", "name": name.value if name else None}]
 
-    def save(self, match: Match) -> list[Intent]:
-        name = match.find("tree_name")
-        return [{"intent": "save", "name": name.value if name else None}]
+@dataclass(frozen=True)
+class LastStep:
+    def to_json(self) -> dict[str, Any]:
+        return {"last": True}
 
-    def load(self, match: Match) -> list[Intent]:
-        return [{"intent": "load", "name": match.find("tree_name").value}]
 
-    def execute(self, match: Match) -> list[Intent]:
-        return [{"intent": "execute"}]
+Target = Union[StepNumber, ConditionNumber, AlternativeNumber, SkillName, LastStep]
 
-    def stop(self, match: Match) -> list[Intent]:
-        return [{"intent": "stop"}]
 
-    def show(self, match: Match) -> list[Intent]:
-        return [{"intent": "show"}]
+def _json(value: Position | Target | None) -> dict[str, Any] | None:
+    return value.to_json() if value is not None else None
 
-    def list_skills(self, match: Match) -> list[Intent]:
-        return [{"intent": "list_skills"}]
 
-    def help(self, match: Match) -> list[Intent]:
-        return [{"intent": "help"}]
+# -- the intents ------------------------------------------------------------------------------
 
-    def yes(self, match: Match) -> list[Intent]:
-        return [{"intent": "yes"}]
 
-    def no(self, match: Match) -> list[Intent]:
-        return [{"intent": "no"}]
+class Intent(dict):
+    """Base of the intents: `name` is the §6 intent string; `to_json()` the §6 object."""
+
+    name: ClassVar[str] = ""
+
+    def __post_init__(self) -> None:
+        dict.update(self, self.to_json())  # the read-only dict view (see the module docstring)
+
+    def to_json(self) -> dict[str, Any]:
+        return {"intent": self.name}
+
+    def _read_only(self, *args: object, **kwargs: object) -> NoReturn:
+        raise TypeError(f"{type(self).__name__} is a frozen intent")
+
+    __setitem__ = __delitem__ = clear = pop = popitem = setdefault = update = __ior__ = _read_only  # type: ignore[assignment]
+
+    def __reduce__(self) -> tuple[type, tuple[object, ...]]:  # copies rebuild from fields, not by setting items
+        return type(self), tuple(getattr(self, f.name) for f in fields(self))  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class AddAction(Intent):
+    name: ClassVar[str] = "add_action"
+    skill: str
+    at: Position | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        return {"intent": self.name, "skill": self.skill, "at": _json(self.at)}
+
+
+@dataclass(frozen=True)
+class AddCondition(Intent):
+    """A goal condition: "the task is done when ..."."""
+
+    name: ClassVar[str] = "add_condition"
+    condition: str
+
+    def to_json(self) -> dict[str, Any]:
+        return {"intent": self.name, "condition": self.condition}
+
+
+@dataclass(frozen=True)
+class AddChain(Intent):
+    """ "check if CONDITION, otherwise ACTIONS", inserted `at`, or replacing a step ("make X robust")."""
+
+    name: ClassVar[str] = "add_chain"
+    condition: str
+    actions: tuple[str, ...]
+    at: Position | None = None
+    replace: Target | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        return {"intent": self.name, "condition": self.condition, "actions": list(self.actions),
+                "at": _json(self.at), "replace": _json(self.replace)}
+
+
+@dataclass(frozen=True)
+class Remove(Intent):
+    name: ClassVar[str] = "remove"
+    target: Target
+
+    def to_json(self) -> dict[str, Any]:
+        return {"intent": self.name, "target": self.target.to_json()}
+
+
+@dataclass(frozen=True)
+class Move(Intent):
+    name: ClassVar[str] = "move"
+    target: Target
+    at: Position | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        return {"intent": self.name, "target": self.target.to_json(), "at": _json(self.at)}
+
+
+@dataclass(frozen=True)
+class AddAlternative(Intent):
+    """A saved tree's behaviour added as an alternative; `tree_name` as said."""
+
+    name: ClassVar[str] = "add_alternative"
+    tree_name: str
+
+    def to_json(self) -> dict[str, Any]:
+        return {"intent": self.name, "name": self.tree_name}
+
+
+@dataclass(frozen=True)
+class Undo(Intent):
+    name: ClassVar[str] = "undo"
+    steps: int = 1
+
+    def to_json(self) -> dict[str, Any]:
+        return {"intent": self.name, "steps": self.steps} if self.steps != 1 else {"intent": self.name}
+
+
+@dataclass(frozen=True)
+class Redo(Intent):
+    name: ClassVar[str] = "redo"
+    steps: int = 1
+
+    def to_json(self) -> dict[str, Any]:
+        return {"intent": self.name, "steps": self.steps} if self.steps != 1 else {"intent": self.name}
+
+
+@dataclass(frozen=True)
+class New(Intent):
+    name: ClassVar[str] = "new"
+    tree_name: str | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        return {"intent": self.name, "name": self.tree_name}
+
+
+@dataclass(frozen=True)
+class Save(Intent):
+    name: ClassVar[str] = "save"
+    tree_name: str | None = None  # None: under the name it has
+
+    def to_json(self) -> dict[str, Any]:
+        return {"intent": self.name, "name": self.tree_name}
+
+
+@dataclass(frozen=True)
+class Load(Intent):
+    name: ClassVar[str] = "load"
+    tree_name: str
+
+    def to_json(self) -> dict[str, Any]:
+        return {"intent": self.name, "name": self.tree_name}
+
+
+@dataclass(frozen=True)
+class Execute(Intent):
+    name: ClassVar[str] = "execute"
+
+
+@dataclass(frozen=True)
+class Stop(Intent):
+    name: ClassVar[str] = "stop"
+
+
+@dataclass(frozen=True)
+class Show(Intent):
+    name: ClassVar[str] = "show"
+
+
+@dataclass(frozen=True)
+class ListSkills(Intent):
+    name: ClassVar[str] = "list_skills"
+
+
+@dataclass(frozen=True)
+class Help(Intent):
+    name: ClassVar[str] = "help"
+
+
+@dataclass(frozen=True)
+class Yes(Intent):
+    name: ClassVar[str] = "yes"
+
+
+@dataclass(frozen=True)
+class No(Intent):
+    name: ClassVar[str] = "no"
+
+
+INTENTS: tuple[type[Intent], ...] = (
+    AddAction, AddCondition, AddChain, Remove, Move, AddAlternative, Undo, Redo, New, Save, Load, Execute, Stop, Show,
+    ListSkills, Help, Yes, No,
+)
+
+# -- the classification, in one place -----------------------------------------------------------
+
+# Core edits (`dialogue.commands`): said together ("add A and B, then remove step 3") they are one
+# change to the tree and one undo step.
+_EDITS: frozenset[type[Intent]] = frozenset({AddAction, AddCondition, AddChain, Remove, Move, AddAlternative})
+# Also change the tree, though not as an edit: they move in the history or replace the tree.
+_OTHER_CHANGES: frozenset[type[Intent]] = frozenset({Undo, Redo, New, Load})
+# Misheard, these lose work or structure, so speech applies them only when very sure.
+_DESTRUCTIVE: frozenset[type[Intent]] = frozenset({Remove, Move, Load, New})
+_ANSWERS: frozenset[type[Intent]] = frozenset({Yes, No})
+
+
+def _kind(intent: Intent | type[Intent]) -> type:
+    return intent if isinstance(intent, type) else type(intent)
+
+
+def is_edit(intent: Intent | type[Intent]) -> bool:
+    """A core edit of the tree; edits said together are applied as one change."""
+    return _kind(intent) in _EDITS
+
+
+def changes_tree(intent: Intent | type[Intent]) -> bool:
+    """The tree is different afterwards: an edit, undo or redo, a new tree or a loaded one."""
+    return _kind(intent) in _EDITS or _kind(intent) in _OTHER_CHANGES
+
+
+def is_destructive(intent: Intent | type[Intent]) -> bool:
+    """Removes, moves or replaces what was built: asked about unless heard with high confidence."""
+    return _kind(intent) in _DESTRUCTIVE
+
+
+def is_answer(intent: Intent | type[Intent]) -> bool:
+    """ "yes" or "no", the answer to a question."""
+    return _kind(intent) in _ANSWERS
+
+
+def intents_to_json(intents: Iterable[Intent]) -> list[dict[str, Any]]:
+    """The §6 JSON of each intent, for printing (`btuf parse`, `btuf transcribe`)."""
+    return [intent.to_json() for intent in intents]

@@ -9,13 +9,16 @@
    never a guess.
 4. Otherwise snap the whole line to the grammar's sentences: a close one is
    asked about; else the reply suggests a few phrases and nothing changes.
+
+`snap` is the one snapper of text to the grammar's sentences; speech
+(`dialogue.speech.listening`) calls it too, with its own cut-off.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Iterable
+from typing import Any, Iterable, Sequence
 
 from rapidfuzz import fuzz, process
 from rapidfuzz.distance import OSA
@@ -23,16 +26,23 @@ from rapidfuzz.distance import OSA
 from btuf.model import Tree
 from btuf.registry import SkillRegistry
 
-from .grammar import Grammar, normalise
-from .intents import Interpreter, NotMeaningful
+from .grammar import Grammar
+from .intents import Intent, intents_to_json
+from .interpreter import Interpreter, NotMeaningful
+from .parser import Match, ParseFailure
+from .text import normalise
 from .vocabulary import slots_for
 
-__all__ = ["Understanding", "Understood"]
+__all__ = ["Understanding", "Understood", "Snapped", "snap", "closest", "SNAP_SCORER"]
 
 FILLERS = {"um", "uh", "uhm", "erm", "er", "hmm", "ah", "oh", "eh", "mm"}
 WORD_CUTOFF = 65  # a word less similar than this to any grammar word is left alone
 ASK_SENTENCE = 85  # a whole-line match at least this close is asked about
 SUGGEST_SENTENCE = 55
+# How a whole line is compared with a sentence of the grammar, typed or heard. Word order does not
+# count, so a close reading is found whatever the order; what it finds is always read back or
+# weighed by confidence before it acts (speech asks unless sure).
+SNAP_SCORER = fuzz.token_sort_ratio
 
 
 def _word_similarity(a: str, b: str, *, score_cutoff: float | None = None, **_: object) -> float:
@@ -40,19 +50,46 @@ def _word_similarity(a: str, b: str, *, score_cutoff: float | None = None, **_: 
     return OSA.normalized_similarity(a, b) * 100
 
 
+@dataclass(frozen=True)
+class Snapped:
+    """A sentence of the grammar close to a line, and how close (0 to 100, rapidfuzz's scale)."""
+
+    text: str
+    score: float
+
+    @property
+    def confidence(self) -> float:
+        return self.score / 100
+
+
+def closest(text: str, sentences: Sequence[str], cutoff: float, limit: int = 3) -> list[Snapped]:
+    """The sentences at least `cutoff` (0 to 100) close to `text`, closest first."""
+    return [Snapped(sentence, score)
+            for sentence, score, _ in process.extract(text, sentences, scorer=SNAP_SCORER, limit=limit, score_cutoff=cutoff)]
+
+
+def snap(text: str, sentences: Sequence[str], cutoff: float) -> Snapped | None:
+    """The sentence closest to `text`, if it is at least `cutoff` (0 to 100) close."""
+    found = closest(text, sentences, cutoff, limit=1)
+    return found[0] if found else None
+
+
 @dataclass
 class Understood:
     understood: bool
-    intents: list[dict[str, Any]] = field(default_factory=list)
+    intents: list[Intent] = field(default_factory=list)
     text: str = ""  # the words that were parsed (after corrections)
     confidence: float = 0.0
     corrections: list[tuple[str, str, float]] = field(default_factory=list)
     suggestions: list[str] = field(default_factory=list)
     question: str | None = None  # "Did you mean ...?" when unsure
     problem: str | None = None  # it parsed, but cannot mean anything ("before step 2.1")
+    failure: ParseFailure | None = None  # where the words as given stopped parsing
 
     def to_json(self) -> dict[str, Any]:
-        data: dict[str, Any] = {"understood": self.understood, "intents": self.intents if self.understood else []}
+        """The `btuf parse --json` object (DESIGN.md §6)."""
+        data: dict[str, Any] = {"understood": self.understood,
+                                "intents": intents_to_json(self.intents) if self.understood else []}
         if not self.understood:
             data["suggestions"] = self.suggestions
             if self.question:
@@ -80,34 +117,38 @@ class Understanding:
         return self.grammar.sentences()
 
     def parse(self, text: str, tree: Tree | None = None) -> Understood:
+        """What `text` means, said to a session whose tree is `tree` (names are resolved against it)."""
         tokens = [t for t in normalise(text) if t not in FILLERS]
         if not tokens:
             return Understood(False, suggestions=self.examples())
-        result = self._parse_tokens(tokens, tree, 1.0, [])
-        if result is not None:
+        result = self._parse_tokens(tokens, tree, 1.0, [], explain=True)
+        if isinstance(result, Understood):
             return result
+        failure = result  # where the words as given stopped: kept on every answer below
         corrected, corrections, sure = self._correct(tokens)
         if corrections:
             confidence = 1.0
             for _word, _correction, score in corrections:
                 confidence *= score
             result = self._parse_tokens(corrected, tree, confidence, corrections)
-            if result is not None:
+            if isinstance(result, Understood):
                 if sure:
                     return result
                 said = " ".join(corrected)
                 return Understood(False, text=said, confidence=confidence, corrections=corrections,
-                                  suggestions=[said], question=f"Did you mean '{said}'?")
-        return self._snap(" ".join(corrected if corrections else tokens), tree)
+                                  suggestions=[said], question=f"Did you mean '{said}'?", failure=failure)
+        return self._snap(" ".join(corrected if corrections else tokens), tree, failure)
 
-    def _parse_tokens(self, tokens, tree, confidence, corrections) -> Understood | None:
-        match = self.grammar.parse(tokens)
-        if match is None:
-            return None
+    def _parse_tokens(self, tokens: list[str], tree: Tree | None, confidence: float,
+                      corrections: list[tuple[str, str, float]], explain: bool = False) -> Understood | ParseFailure | None:
+        """Understood, or None when `tokens` do not parse; with `explain`, a `ParseFailure` saying where."""
+        match = self.grammar.match(tokens) if explain else self.grammar.parse(tokens)
+        if not isinstance(match, Match):
+            return match
         try:
             intents = Interpreter(tree).utterance(match)
         except NotMeaningful as problem:
-            return Understood(False, text=" ".join(tokens), problem=str(problem), suggestions=self.examples()[:3])
+            return Understood(False, text=" ".join(tokens), problem=problem.message, suggestions=self.examples()[:3])
         return Understood(True, intents, " ".join(tokens), confidence, corrections)
 
     def _correct(self, tokens: list[str]) -> tuple[list[str], list[tuple[str, str, float]], bool]:
@@ -128,19 +169,19 @@ class Understanding:
             sure = sure and OSA.distance(token, word) == 1 and len(word) >= 5 and runner_up >= 2
         return corrected, corrections, sure and len(corrections) == 1
 
-    def _snap(self, said: str, tree: Tree | None) -> Understood:
+    def _snap(self, said: str, tree: Tree | None, failure: ParseFailure) -> Understood:
         """The closest sentences of the grammar to a line that does not parse."""
-        matches = process.extract(said, self.sentences, scorer=fuzz.token_sort_ratio, limit=3,
-                                  score_cutoff=SUGGEST_SENTENCE)
-        suggestions = [m[0] for m in matches]
-        if matches and matches[0][1] >= ASK_SENTENCE:
-            best = matches[0][0]
-            parsed = self._parse_tokens(best.split(), tree, matches[0][1] / 100, [])
-            if parsed is not None and parsed.understood:
-                return Understood(False, text=best, confidence=matches[0][1] / 100, suggestions=suggestions,
-                                  question=f"Did you mean '{best}'?")
-        return Understood(False, text=said, suggestions=suggestions or self.examples()[:3])
+        matches = closest(said, self.sentences, SUGGEST_SENTENCE, limit=3)
+        suggestions = [m.text for m in matches]
+        if matches and matches[0].score >= ASK_SENTENCE:
+            best = matches[0]
+            parsed = self._parse_tokens(best.text.split(), tree, best.confidence, [])
+            if isinstance(parsed, Understood) and parsed.understood:
+                return Understood(False, text=best.text, confidence=best.confidence, suggestions=suggestions,
+                                  question=f"Did you mean '{best.text}'?", failure=failure)
+        return Understood(False, text=said, suggestions=suggestions or self.examples()[:3], failure=failure)
 
     def examples(self) -> list[str]:
+        """A few phrases to suggest when nothing close was said."""
         return ["add reach object", "check if obstacle removed, otherwise remove obstacle", "remove step 3",
                 "the task is done when the object is placed on the table", "run it", "what can you do"]

@@ -26,7 +26,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from rapidfuzz import fuzz, process
 
 from btuf.model import Tree
 
@@ -34,7 +33,8 @@ from .audio import RATE, Audio
 from .endpoint import speech_region, trim_to_speech
 from .microphone import Cutter
 from .recognition import Hypothesis, Recognizer, Stream
-from ..language.understanding import Understanding, Understood
+from ..language.intents import INTENTS, changes_tree, is_answer, is_destructive
+from ..language.understanding import Understanding, Understood, snap
 
 __all__ = ["Heard", "Listener", "listen", "decide", "APPLY", "HIGH", "CONFIRM", "DESTRUCTIVE", "EDIT_KINDS", "FIT_FLOOR",
            "ADAPTED_GAP_CEILING", "SURE", "ADAPTED_SURE", "ADAPTED_APPLY", "ADAPTED_APPLY_GAP", "ADAPTED_HIGH_GAP", "ANSWERS"]
@@ -67,9 +67,10 @@ ADAPTED_SURE = 0.6
 ADAPTED_APPLY = 0.75
 ADAPTED_APPLY_GAP = 0.14  # other commands are applied at or below this gap
 ADAPTED_HIGH_GAP = 0.12  # destructive ones at or below this
-DESTRUCTIVE = {"remove", "move", "load", "new"}
-EDIT_KINDS = {"add_action", "add_condition", "add_chain", "remove", "move", "add_alternative", "undo", "redo", "new", "load"}
-ANSWERS = {"yes", "no"}
+# Intent names, for the benchmarks; which intents they are is said once, in dialogue.language.intents.
+DESTRUCTIVE = {kind.name for kind in INTENTS if is_destructive(kind)}
+EDIT_KINDS = {kind.name for kind in INTENTS if changes_tree(kind)}  # an edit as the benchmark counts it: the tree changes
+ANSWERS = {kind.name for kind in INTENTS if is_answer(kind)}
 
 
 @dataclass(frozen=True)
@@ -98,18 +99,18 @@ def decide(hypothesis: Hypothesis, understanding: Understanding, tree: Tree | No
         text, snapped = parsed.text, parsed.confidence
         parsed = understanding.parse(text, tree)
     if not parsed.understood:
-        best = process.extractOne(hypothesis.text, understanding.sentences, scorer=fuzz.ratio, score_cutoff=SNAP)
+        best = snap(hypothesis.text, understanding.sentences, SNAP)  # the typed side's snapper, at speech's cut-off
         if best is None:
             return Heard(hypothesis.text, hypothesis.text, 0.0, "repeat", parsed)
-        text, snapped = best[0], best[1] / 100
+        text, snapped = best.text, best.confidence
         parsed = understanding.parse(text, tree)
         if not parsed.understood:
             return Heard(hypothesis.text, text, 0.0, "repeat", parsed)
     confidence = hypothesis.confidence * snapped * parsed.confidence
-    kinds = {intent["intent"] for intent in parsed.intents}
-    if kinds <= ANSWERS:
+    destructive = any(is_destructive(intent) for intent in parsed.intents)
+    if all(is_answer(intent) for intent in parsed.intents):
         decision = "apply" if confidence >= CONFIRM else "repeat"  # an answer is not asked about again
-    elif _sure_enough(hypothesis, confidence, bool(kinds & DESTRUCTIVE), as_heard=text == hypothesis.text):
+    elif _sure_enough(hypothesis, confidence, destructive, as_heard=text == hypothesis.text):
         decision = "apply"
     elif confidence >= CONFIRM:
         decision = "confirm"

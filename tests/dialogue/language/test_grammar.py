@@ -7,7 +7,9 @@ import re
 import pytest
 
 from btuf import SkillKind, SkillSpec
-from dialogue.language.grammar import Grammar, GrammarError, Slot, normalise, source_path
+from dialogue.errors import LanguageError
+from dialogue.language import exports
+from dialogue.language.grammar import Grammar, GrammarError, Match, ParseFailure, Slot, normalise, source_path
 from dialogue.language.understanding import Understanding
 from dialogue.language.vocabulary import slots_for
 from skills import load_registry
@@ -85,3 +87,37 @@ def test_a_newly_registered_skill_can_be_said_at_once():
 
 def test_the_source_is_the_file_in_grammars():
     assert source_path().parent.name == "grammars" and source_path().read_text().startswith("#JSGF V1.0;")
+
+
+def test_a_failed_parse_says_where_it_stopped_and_what_could_come_there(grammar):
+    failure = grammar.match("add reach object banana".split())
+    assert isinstance(failure, ParseFailure)
+    assert (failure.position, failure.word) == (3, "banana")
+    assert {"and", "then", "before", "at"} <= set(failure.expected)
+    assert failure.describe().startswith("'banana' (word 4) did not fit; expected ")
+    ended = grammar.match("add reach object before".split())
+    assert (ended.position, ended.word) == (4, None) and "<action>" in ended.expected
+    assert ended.describe().startswith("the phrase ended; expected ")
+    assert isinstance(grammar.match("add reach object".split()), Match)
+
+
+def test_a_failure_in_a_toy_grammar():
+    grammar = Grammar("public <s> = a (b | c) d;", {})
+    assert grammar.match("a x d".split()) == ParseFailure(1, "x", ("b", "c"))
+    assert grammar.match("a b d e".split()) == ParseFailure(3, "e", ())  # nothing could come after
+    assert grammar.match([]) == ParseFailure(0, None, ("a",))
+
+
+def test_the_understanding_keeps_the_failure_of_the_words_as_given(registry):
+    understood = Understanding(registry).parse("add reach object banana")
+    assert not understood.understood and understood.failure.word == "banana"
+    assert "failure" not in understood.to_json()  # `btuf parse --json` is as DESIGN.md §6 says
+
+
+def test_every_pass_over_the_grammar_refuses_what_is_not_a_node():
+    with pytest.raises(GrammarError, match="not a grammar node"):
+        exports.words({"s": ("not", "a", "node")}, {})
+
+
+def test_grammar_errors_are_language_errors():
+    assert issubclass(GrammarError, LanguageError)

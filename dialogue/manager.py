@@ -14,31 +14,42 @@ plain text (tests/dialogue, tests/transcripts). Its states:
   (thesis phase 2 in one phrase), and "try again" re-runs from the world as
   it is.
 
+A question asked while teaching returns to teaching when it is answered or
+dropped. Each intent type has one handler, found in one table
+(`DialogueManager.handlers`); the edits of one phrase go to
+`dialogue.commands` together.
+
 Runs are given a `World` by whoever built the manager (the PyBullet arm in
-`btuf chat`, nothing at all in some tests). Every accepted change goes
-through the core journal before it is acknowledged.
+`btuf chat`, nothing at all in some tests); how a run is watched and what
+is said after it is `dialogue.runs`. Every accepted change goes through the
+core journal before it is acknowledged.
+
+About 400 lines, over the usual 350: the states, their transitions and the
+handler of every intent are one machine, and read best in one file.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import Enum
 from pathlib import Path
 from typing import Any, Callable
 
-from btuf import (
-    AddAction, AddAlternative, AddChain, AddCondition, After, Alternative, AmbiguousTarget, Before, BTUFError, Condition, History,
-    Index, Journal, Last, Move, Named, NodeRef, Remove, RunReport, Runner, Step, TreeStore, new_tree, render,
-    apply, text_tree,
-)
-from btuf.guided import addresses, all_steps, behaviours, steps_node
-from btuf.model import Kind, Tree, find_path
+from btuf import AmbiguousTarget, BTUFError, History, Journal, RunReport, Runner, TreeStore, new_tree, render, text_tree
+from btuf.guided import behaviours, plural, steps_node
+from btuf.model import Tree
 from btuf.registry import SkillRegistry
 
+from .commands import Phrase, apply_edits
+from .errors import LanguageError
+from .language.intents import (
+    Execute, Help, Intent, ListSkills, Load, New, No, Redo, Save, Show, Stop, Undo, Yes, intents_to_json, is_answer, is_edit,
+)
 from .language.understanding import Understanding, Understood
+from .runs import narrated_runner, outcome_reply, step_to_teach_before
 
-__all__ = ["DialogueManager", "Turn", "EDIT_INTENTS"]
+__all__ = ["DialogueManager", "Turn", "State"]
 
-EDIT_INTENTS = {"add_action", "add_condition", "add_chain", "remove", "move", "add_alternative"}
 HELP = (
     "Tell me the steps of the task and I build it as a behaviour tree. For example: "
     "'add free arm, reach object and grasp object', 'insert inspect object at position 4', "
@@ -56,7 +67,7 @@ class Turn:
     said: str
     replies: list[str] = field(default_factory=list)
     changed: bool = False  # the tree was edited (counts towards AC)
-    intents: list[dict[str, Any]] = field(default_factory=list)
+    intents: list[Intent] = field(default_factory=list)
     tree_text: str | None = None
     picture: str | None = None
     run_reports: list[RunReport] = field(default_factory=list)
@@ -67,32 +78,41 @@ class Turn:
         return " ".join(self.replies)
 
     def to_json(self) -> dict[str, Any]:
-        data = {"said": self.said, "reply": self.reply, "changed": self.changed, "intents": self.intents,
+        data = {"said": self.said, "reply": self.reply, "changed": self.changed, "intents": intents_to_json(self.intents),
                 "picture": self.picture, "runs": [r.outcome for r in self.run_reports]}
         if self.heard is not None:
             data["heard"] = self.heard
         return data
 
 
-@dataclass
+class State(Enum):
+    """What the next input is read against (see the module docstring)."""
+
+    EDITING = "editing"
+    ASKING = "asking"
+    TEACHING = "teaching"
+
+
+@dataclass(frozen=True)
 class _Question:
     text: str
     on_yes: Callable[[Turn], None]
+    resume: State  # the state to go back to once it is answered or dropped
+
+
+@dataclass(frozen=True)
+class _Failure:
+    report: RunReport
+    step: str | None  # the id of the step to teach before (None when the failure is in no step)
 
 
 class DialogueManager:
-    def __init__(
-        self,
-        registry: SkillRegistry,
-        session_dir: str | Path,
-        *,
-        store: TreeStore | None = None,
-        world_factory: Callable[[], Any] | None = None,
-        start: Tree | None = None,
-        narrate: Callable[[str], None] | None = None,
-        should_stop: Callable[[], bool] | None = None,
-        pictures: bool = True,
-    ) -> None:
+    """One caregiver's session: `handle` an input, get a `Turn` back."""
+
+    def __init__(self, registry: SkillRegistry, session_dir: str | Path, *, store: TreeStore | None = None,
+                 world_factory: Callable[[], Any] | None = None, start: Tree | None = None,
+                 narrate: Callable[[str], None] | None = None, should_stop: Callable[[], bool] | None = None,
+                 pictures: bool = True) -> None:
         self.registry = registry
         self.session_dir = Path(session_dir)
         self.store = store or TreeStore()
@@ -108,9 +128,9 @@ class DialogueManager:
             self.history.commit(start, "start")
         self.understanding = Understanding(registry, self.store.names())
         self._world = None
-        self._question: _Question | None = None
-        self.teaching: RunReport | None = None
-        self._failed_step: str | None = None  # the id of the step to teach before
+        self.state = State.EDITING
+        self._question: _Question | None = None  # set exactly while ASKING
+        self._failure: _Failure | None = None  # set while TEACHING (and kept while a question is asked then)
         self.saved_as: str | None = None
         self.unsaved = False
         self.turns = 0
@@ -118,12 +138,22 @@ class DialogueManager:
         self.run_reports: list[RunReport] = []
         self._picture_count = 0
         self.running: Runner | None = None
+        self.handlers: dict[type[Intent], Callable[[Any, Turn], None]] = {
+            Undo: self._undo, Redo: self._redo, New: self._new, Save: self._save, Load: self._load, Show: self._show_tree,
+            ListSkills: self._list_skills, Help: self._help, Yes: self._yes, No: self._no, Stop: self._stop,
+            Execute: self._execute,
+        }
 
     # -- the public surface ---------------------------------------------------------------
 
     @property
     def tree(self) -> Tree:
         return self.history.current
+
+    @property
+    def teaching(self) -> RunReport | None:
+        """The failed run the robot asked for help with, while it waits for that help."""
+        return self._failure.report if self._failure is not None else None
 
     def handle(self, said: str) -> Turn:
         """One operator input: understand it, act on it, and say what happened."""
@@ -132,7 +162,7 @@ class DialogueManager:
         try:
             self._handle(said, turn)
         except AmbiguousTarget as error:  # "'reach object' is at step 2 and step 5. Which one do you mean?"
-            example = {"remove": "remove", "move": "move"}.get(turn.intents[0]["intent"] if turn.intents else "", "before")
+            example = {"remove": "remove", "move": "move"}.get(turn.intents[0].name if turn.intents else "", "before")
             turn.replies.append(f"{error.message} Say it with the number, for example '{example} {error.candidates[-1]}'.")
         except BTUFError as error:  # an edit that cannot be done, said in words; nothing changed
             turn.replies.append(error.message)
@@ -149,13 +179,11 @@ class DialogueManager:
         self.turns += 1
         turn = Turn(heard.heard or "(nothing heard)")
         turn.heard = heard.heard
+        self._close_question()  # a new question, or none: what was asked before is dropped
         if heard.decision == "confirm":
             text = heard.text
-            question = f"Did you say '{text}'?"
-            self._question = _Question(question, lambda t: self._act_on_text(text, t))
-            turn.replies.append(question)
+            self._ask(f"Did you say '{text}'?", lambda t: self._act_on_text(text, t), turn)
         else:
-            self._question = None
             turn.replies.append("Sorry, I did not catch that. Could you say it again?")
         return turn
 
@@ -164,14 +192,34 @@ class DialogueManager:
             self._world.close()
         self._world = None
 
+    # -- the states ------------------------------------------------------------------------
+
+    def _ask(self, text: str, on_yes: Callable[[Turn], None], turn: Turn) -> None:
+        resume = self._question.resume if self._question is not None else self.state
+        self._question, self.state = _Question(text, on_yes, resume), State.ASKING
+        turn.replies.append(text)
+
+    def _close_question(self) -> _Question | None:
+        """The open question, which the input being handled answers or drops."""
+        question, self._question = self._question, None
+        if question is not None:
+            self.state = question.resume
+        return question
+
+    def _teach(self, report: RunReport) -> None:
+        self._failure, self.state = _Failure(report, step_to_teach_before(self.tree, report)), State.TEACHING
+
+    def _stop_teaching(self) -> None:
+        self._failure, self.state = None, State.EDITING
+
     # -- understanding ---------------------------------------------------------------------
 
     def _handle(self, said: str, turn: Turn) -> None:
         parsed = self.understanding.parse(said, self.tree)
-        question, self._question = self._question, None
-        if parsed.understood and question is not None and [i["intent"] for i in parsed.intents] in (["yes"], ["no"]):
+        question = self._close_question()
+        if parsed.understood and question is not None and len(parsed.intents) == 1 and is_answer(parsed.intents[0]):
             turn.intents = parsed.intents
-            if parsed.intents[0]["intent"] == "yes":
+            if isinstance(parsed.intents[0], Yes):
                 question.on_yes(turn)
             else:
                 turn.replies.append("OK, I left it as it was.")
@@ -185,8 +233,7 @@ class DialogueManager:
     def _not_understood(self, parsed: Understood, turn: Turn) -> None:
         if parsed.question:
             suggestion = parsed.text
-            self._question = _Question(parsed.question, lambda t: self._act_on_text(suggestion, t))
-            turn.replies.append(parsed.question)
+            self._ask(parsed.question, lambda t: self._act_on_text(suggestion, t), turn)
         elif parsed.problem:
             turn.replies.append(parsed.problem)
         else:
@@ -198,95 +245,43 @@ class DialogueManager:
         turn.intents = parsed.intents
         self._act(parsed.intents, turn, text)
 
-    def _act(self, intents: list[dict[str, Any]], turn: Turn, said: str) -> None:
+    def _act(self, intents: list[Intent], turn: Turn, said: str) -> None:
         """Edits said together are one change; other intents act one by one, in order."""
-        pending: list[dict[str, Any]] = []
+        pending: list[Intent] = []
         for intent in [*intents, None]:
-            if intent is not None and intent["intent"] in EDIT_INTENTS:
+            if intent is not None and is_edit(intent):
                 pending.append(intent)
                 continue
             if pending:
                 self._edit(pending, turn, said)
                 pending = []
             if intent is not None:
-                getattr(self, f"_do_{intent['intent']}")(intent, turn)
+                handler = self.handlers.get(type(intent))
+                if handler is None:  # an intent the language has and the dialogue does not do yet
+                    raise LanguageError(f"I understood '{intent.name}', but I cannot do it here.")
+                handler(intent, turn)
 
     # -- editing ---------------------------------------------------------------------------
 
-    def _edit(self, intents: list[dict[str, Any]], turn: Turn, said: str) -> None:
-        teaching = self.teaching is not None and self._failed_step is not None
-        tree = self.tree
-        messages: list[str] = []
-        added: dict[str, str] = {}  # skill -> id of the node this phrase just added
-        for intent in intents:
-            edit = self._edit_for(intent, added, teaching)
-            before = {n.id for n in tree.nodes()}
-            result = apply(tree, edit, self.registry)
-            for node in result.tree.nodes():
-                if node.id not in before and node.skill and node.kind is Kind.ACTION:
-                    added[node.skill] = node.id
-            tree = result.tree
-            messages.extend(result.messages)
-        self.history.commit(tree, said)
+    def _edit(self, intents: list[Intent], turn: Turn, said: str) -> None:
+        teach_before = self._failure.step if self.state is State.TEACHING and self._failure is not None else None
+        result = apply_edits(self.tree, intents, Phrase(self.store, self.registry, teach_before))
+        self.history.commit(result.tree, said)
         self.unsaved = True
         turn.changed = True
-        turn.replies.extend(messages)
-        if teaching:
-            self.teaching, self._failed_step = None, None
+        turn.replies.extend(result.messages)
+        if teach_before is not None:
+            self._stop_teaching()
             turn.replies.append("Say 'try again' to run it again.")
         self._show(turn)
 
-    def _edit_for(self, intent: dict[str, Any], added: dict[str, str], teaching: bool):
-        kind = intent["intent"]
-        at = self._position(intent.get("at"), added)
-        if teaching and at is None and kind in ("add_action", "add_chain") and not intent.get("replace"):
-            at = Before(NodeRef(self._failed_step))  # where the failure was: thesis phase 2 in one phrase
-        if kind == "add_action":
-            return AddAction(intent["skill"], at=at)
-        if kind == "add_condition":
-            return AddCondition(intent["condition"])
-        if kind == "add_chain":
-            replace = self._target(intent["replace"]) if intent.get("replace") else None
-            return AddChain(intent["condition"], tuple(intent["actions"]), at=None if replace else at, replace=replace)
-        if kind == "remove":
-            return Remove(self._target(intent["target"]))
-        if kind == "move":
-            return Move(self._target(intent["target"]), self._position(intent.get("at"), added))
-        if kind == "add_alternative":
-            name = self.store.find(intent["name"])
-            return AddAlternative(name, self.store.load(name, self.registry))
-        raise BTUFError(f"I cannot do '{kind}' as an edit.")
-
-    @staticmethod
-    def _target(target: dict[str, Any]):
-        if "step" in target:
-            return Step(*(int(p) for p in str(target["step"]).split(".")))
-        if "condition" in target:
-            return Condition(int(target["condition"]))
-        if "alternative" in target:
-            return Alternative(int(target["alternative"]))
-        if "last" in target:
-            return Last()
-        return Named(target["name"])
-
-    @staticmethod
-    def _position(at: dict[str, Any] | None, added: dict[str, str]):
-        if at is None:
-            return None
-        if "index" in at:
-            return Index(int(at["index"]))
-        side, skill = ("before", at["before"]) if "before" in at else ("after", at["after"])
-        # "add A and B after X": B goes after the A this phrase just added, not another A.
-        target = NodeRef(added[skill]) if skill in added else Named(skill)
-        return Before(target) if side == "before" else After(target)
-
     # -- the session -------------------------------------------------------------------------
 
-    def _do_undo(self, intent: dict[str, Any], turn: Turn) -> None:
-        self._moved_in_history(f"Undone: {self.history.undo(int(intent.get('steps', 1)))}.", turn)
+    def _undo(self, intent: Undo, turn: Turn) -> None:
+        self._moved_in_history(f"Undone: {self.history.undo(intent.steps)}.", turn)
 
-    def _do_redo(self, intent: dict[str, Any], turn: Turn) -> None:
-        self._moved_in_history(f"Redone: {self.history.redo(int(intent.get('steps', 1)))}.", turn)
+    def _redo(self, intent: Redo, turn: Turn) -> None:
+        self._moved_in_history(f"Redone: {self.history.redo(intent.steps)}.", turn)
 
     def _moved_in_history(self, reply: str, turn: Turn) -> None:
         turn.changed = True
@@ -296,134 +291,94 @@ class DialogueManager:
 
     def _unsaved_guard(self, what: str, then: Callable[[Turn], None], turn: Turn) -> None:
         if self.unsaved and self.tree.tbtn > new_tree().tbtn:
-            question = f"The tree has changes that are not saved. {what} anyway?"
-            self._question = _Question(question, then)
-            turn.replies.append(question)
+            self._ask(f"The tree has changes that are not saved. {what} anyway?", then, turn)
         else:
             then(turn)
 
-    def _do_new(self, intent: dict[str, Any], turn: Turn) -> None:
-        name = intent.get("name") or "new task"
+    def _new(self, intent: New, turn: Turn) -> None:
+        name = intent.tree_name or "new task"
 
         def start(t: Turn) -> None:
             self.history.commit(new_tree(name), f"new tree '{name}'")
-            self.saved_as, self.unsaved, self.teaching = None, False, None
+            self.saved_as, self.unsaved = None, False
+            self._stop_teaching()
             t.replies.append(f"Started a new tree, '{name}'.")
             self._show(t)
 
         self._unsaved_guard(f"Start '{name}'", start, turn)
 
-    def _do_save(self, intent: dict[str, Any], turn: Turn) -> None:
-        name = intent.get("name") or self.saved_as or self.tree.name
+    def _save(self, intent: Save, turn: Turn) -> None:
+        name = intent.tree_name or self.saved_as or self.tree.name
         path = self.store.save(self.tree, name)
         self.saved_as, self.unsaved = name, False
         self.understanding = Understanding(self.registry, self.store.names())  # the new name can be said
         turn.replies.append(f"Saved as '{name}' ({path}).")
 
-    def _do_load(self, intent: dict[str, Any], turn: Turn) -> None:
-        name = self.store.find(intent["name"])
+    def _load(self, intent: Load, turn: Turn) -> None:
+        name = self.store.find(intent.tree_name)
 
         def load(t: Turn) -> None:
             tree = self.store.load(name, self.registry)
             self.history.commit(tree, f"loaded '{name}'")
-            self.saved_as, self.unsaved, self.teaching = name, False, None
+            self.saved_as, self.unsaved = name, False
+            self._stop_teaching()
             t.replies.append(f"Loaded '{name}'.")
             self._show(t)
 
         self._unsaved_guard(f"Load '{name}'", load, turn)
 
-    def _do_show(self, intent: dict[str, Any], turn: Turn) -> None:
+    def _show_tree(self, intent: Show, turn: Turn) -> None:
         self._show(turn, say=True)
 
-    def _do_list_skills(self, intent: dict[str, Any], turn: Turn) -> None:
+    def _list_skills(self, intent: ListSkills, turn: Turn) -> None:
         actions = ", ".join(s.name for s in self.registry.actions())
         conditions = ", ".join(s.name for s in self.registry.conditions())
         turn.replies.append(f"I can do these actions: {actions}. I can check these conditions: {conditions}.")
 
-    def _do_help(self, intent: dict[str, Any], turn: Turn) -> None:
+    def _help(self, intent: Help, turn: Turn) -> None:
         turn.replies.append(HELP)
 
-    def _do_yes(self, intent: dict[str, Any], turn: Turn) -> None:
+    def _yes(self, intent: Yes, turn: Turn) -> None:
         turn.replies.append("There is nothing to confirm.")
 
-    def _do_no(self, intent: dict[str, Any], turn: Turn) -> None:
+    def _no(self, intent: No, turn: Turn) -> None:
         turn.replies.append("There is nothing to cancel.")
 
-    def _do_stop(self, intent: dict[str, Any], turn: Turn) -> None:
+    def _stop(self, intent: Stop, turn: Turn) -> None:
         turn.replies.append("Nothing is running.")
 
     # -- running -----------------------------------------------------------------------------
 
-    def _do_execute(self, intent: dict[str, Any], turn: Turn) -> None:
+    def _execute(self, intent: Execute, turn: Turn) -> None:
         if self.world_factory is None:
             turn.replies.append("There is no robot to run the task on in this session.")
             return
         if self._world is None:
             self._world = self.world_factory()
-        names = addresses(self.tree)
-        announced: set[str] = set()
-
-        def each_tick(runner: Runner) -> None:
-            for node_id, status in runner.statuses.items():
-                node = runner.model[node_id]
-                if status != "not ticked" and node.kind is Kind.ACTION and node_id not in announced:
-                    announced.add(node_id)
-                    self.narrate(f"{names.get(node_id, node_id).capitalize()}: {self.registry.name(node.skill)}.")
-            if self.should_stop():
-                runner.stop()
-
-        runner = Runner(self.tree, self.registry, context=self._world, world=self._world, on_tick=each_tick)
-        self.running = runner
+        self.running = narrated_runner(self.tree, self.registry, self._world, self.narrate, self.should_stop)
         try:
-            report = runner.run()
+            report = self.running.run()
         finally:
             self.running = None
         self.run_reports.append(report)
         turn.run_reports.append(report)
-        self._after_run(report, turn)
+        if report.outcome == "success":
+            self._stop_teaching()
+        elif report.outcome != "stopped":
+            self._teach(report)  # the robot asks for help
+        turn.replies.append(outcome_reply(report))
+        self._show(turn, statuses=report.statuses, run=True)
 
     def stop_during_run(self, said: str) -> Turn:
         """A stop that arrived while a run was going (the run has already halted)."""
         self.turns += 1
-        return Turn(said, ["Stopping."], intents=[{"intent": "stop"}])
+        return Turn(said, ["Stopping."], intents=[Stop()])
 
     def stop(self) -> None:
         """Halt a run from another thread (the chat's input reader)."""
         runner = self.running
         if runner is not None:
             runner.stop()
-
-    def _after_run(self, report: RunReport, turn: Turn) -> None:
-        collisions = f"{report.collisions} collision{'s' if report.collisions != 1 else ''}"
-        timing = f"{report.sim_seconds:.1f} s on the arm, {collisions}"
-        if report.outcome == "success":
-            self.teaching = None
-            via = "" if report.behaviour in (None, "main") else f", through {report.behaviour}"
-            ran = [s for s in report.executed if s != "Idler"]
-            if not ran:
-                turn.replies.append(f"Done: the task was already done{via}, so only the reset ran ({timing}).")
-            else:
-                steps = f"{len(ran)} step{'s' if len(ran) != 1 else ''} ran"
-                turn.replies.append(f"Done: the task succeeded{via} ({steps}, {timing}).")
-        elif report.outcome == "stopped":
-            turn.replies.append("Stopped. The arm is holding still.")
-        else:
-            self.teaching = report
-            self._failed_step = self._step_to_teach_before(report)
-            where = f"{report.failed_node.capitalize()} failed. " if report.failed_node else ""
-            turn.replies.append(f"{where}{report.reason} How should I handle this?")
-        self._show(turn, statuses=report.statuses, run=True)
-
-    def _step_to_teach_before(self, report: RunReport) -> str | None:
-        """The id of the step (in a list of steps) that holds the leaf that failed."""
-        names = addresses(self.tree)
-        leaf = next((i for i, a in names.items() if a == report.failed_node), None)
-        if leaf is None:
-            return None
-        steps = {entry.node.id for beh in behaviours(self.tree) for entry in all_steps(beh)}
-        path = find_path(self.tree.root, leaf) or []
-        inside = [n.id for n in path if n.id in steps]
-        return inside[-1] if inside else None
 
     # -- showing -----------------------------------------------------------------------------
 
@@ -439,8 +394,7 @@ class DialogueManager:
                 turn.replies.append(picture.note)
         if say:
             steps = len(steps_node(behaviours(self.tree)[0]).children) if behaviours(self.tree) else 0
-            turn.replies.append(f"This is '{self.saved_as or self.tree.name}': {steps} step{'s' if steps != 1 else ''}, "
-                                f"{self.tree.tbtn} nodes.")
+            turn.replies.append(f"This is '{self.saved_as or self.tree.name}': {plural(steps, 'step')}, {self.tree.tbtn} nodes.")
 
     def summary(self) -> dict[str, Any]:
         outcome = self.run_reports[-1].outcome if self.run_reports else None

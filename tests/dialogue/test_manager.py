@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 
 from btuf import NullWorld, TreeStore, files
-from dialogue.manager import DialogueManager
+from dialogue.language.intents import INTENTS, is_edit
+from dialogue.manager import DialogueManager, State
 
 from ..btuf.scripted import F, R, S, ScriptedSkills
 from ..conftest import phase1_tree
@@ -156,6 +157,45 @@ def test_the_tree_file_from_a_session_loads_back(tmp_path):
     manager.handle("add free arm, reach object and grasp object")
     path = files.save(manager.tree, tmp_path / "out.yaml")
     assert files.load(path).tbtn == manager.tree.tbtn == 10
+
+
+def test_the_state_follows_questions_and_failures(tmp_path):
+    skills = ScriptedSkills({"ReachObjectWithArm": [F], "ObjectPlacedOnTable": [F]})
+    manager = manager_for(tmp_path, skills, start=phase1_tree(skills.registry()))
+    assert manager.state is State.EDITING
+    manager.handle("add reech objct")
+    assert manager.state is State.ASKING
+    manager.handle("no")
+    assert manager.state is State.EDITING
+    manager.handle("run it")
+    assert manager.state is State.TEACHING
+    manager.handle("chek if obstcle removed, otherwise remove obstacle")  # a question while teaching ...
+    assert manager.state is State.ASKING
+    manager.handle("show the tree")  # ... dropped: still teaching
+    assert manager.state is State.TEACHING and manager.teaching is not None
+    manager.handle("check if obstacle removed, otherwise remove obstacle")
+    assert manager.state is State.EDITING and manager.teaching is None
+
+
+def test_a_question_asked_while_teaching_keeps_the_fix_before_the_failed_step(tmp_path):
+    skills = ScriptedSkills({"ReachObjectWithArm": [F], "ObjectPlacedOnTable": [F]})
+    manager = manager_for(tmp_path, skills, start=phase1_tree(skills.registry()))
+    manager.handle("run it")
+    assert manager.handle("chek if obstcle removed, otherwise remove obstacle").reply.startswith("Did you mean")
+    turn = manager.handle("yes")
+    assert turn.replies[0] == "Added step 2: check 'obstacle removed', otherwise 'remove obstacle'."
+    assert manager.state is State.EDITING
+
+
+def test_every_intent_that_is_not_an_edit_has_one_handler(tmp_path):
+    manager = manager_for(tmp_path)
+    assert set(manager.handlers) == {kind for kind in INTENTS if not is_edit(kind)}
+
+
+def test_turns_print_their_intents_as_section_6_json(tmp_path):
+    turn = manager_for(tmp_path).handle("add free arm and then undo")
+    assert turn.to_json()["intents"] == [{"intent": "add_action", "skill": "FreeArmFromUnderneathTable", "at": None},
+                                         {"intent": "undo"}]
 
 
 from hypothesis import given, settings  # noqa: E402

@@ -112,6 +112,7 @@ def _json(value: Position | Target | None) -> dict[str, Any] | None:
 # -- the intents ------------------------------------------------------------------------------
 
 
+@dataclass(frozen=True)
 class Intent(dict):
     """Base of the intents: `name` is the §6 intent string; `to_json()` the §6 object."""
 
@@ -134,7 +135,7 @@ class Intent(dict):
 
 @dataclass(frozen=True)
 class AddAction(Intent):
-    name: ClassVar[str] = "add_action"
+    name = "add_action"
     skill: str
     at: Position | None = None
 
@@ -146,7 +147,7 @@ class AddAction(Intent):
 class AddCondition(Intent):
     """A goal condition: "the task is done when ..."."""
 
-    name: ClassVar[str] = "add_condition"
+    name = "add_condition"
     condition: str
 
     def to_json(self) -> dict[str, Any]:
@@ -157,7 +158,7 @@ class AddCondition(Intent):
 class AddChain(Intent):
     """ "check if CONDITION, otherwise ACTIONS", inserted `at`, or replacing a step ("make X robust")."""
 
-    name: ClassVar[str] = "add_chain"
+    name = "add_chain"
     condition: str
     actions: tuple[str, ...]
     at: Position | None = None
@@ -170,7 +171,7 @@ class AddChain(Intent):
 
 @dataclass(frozen=True)
 class Remove(Intent):
-    name: ClassVar[str] = "remove"
+    name = "remove"
     target: Target
 
     def to_json(self) -> dict[str, Any]:
@@ -179,7 +180,7 @@ class Remove(Intent):
 
 @dataclass(frozen=True)
 class Move(Intent):
-    name: ClassVar[str] = "move"
+    name = "move"
     target: Target
     at: Position | None = None
 
@@ -188,94 +189,80 @@ class Move(Intent):
 
 
 @dataclass(frozen=True)
-class AddAlternative(Intent):
-    """A saved tree's behaviour added as an alternative; `tree_name` as said."""
+class _WithTreeName(Intent):
+    """An intent about a saved tree, by its name as said."""
 
-    name: ClassVar[str] = "add_alternative"
     tree_name: str
 
     def to_json(self) -> dict[str, Any]:
         return {"intent": self.name, "name": self.tree_name}
 
 
-@dataclass(frozen=True)
-class Undo(Intent):
-    name: ClassVar[str] = "undo"
-    steps: int = 1
+class AddAlternative(_WithTreeName):
+    """A saved tree's behaviour added as an alternative."""
 
-    def to_json(self) -> dict[str, Any]:
-        return {"intent": self.name, "steps": self.steps} if self.steps != 1 else {"intent": self.name}
+    name = "add_alternative"
 
 
-@dataclass(frozen=True)
-class Redo(Intent):
-    name: ClassVar[str] = "redo"
-    steps: int = 1
-
-    def to_json(self) -> dict[str, Any]:
-        return {"intent": self.name, "steps": self.steps} if self.steps != 1 else {"intent": self.name}
+class Load(_WithTreeName):
+    name = "load"
 
 
 @dataclass(frozen=True)
-class New(Intent):
-    name: ClassVar[str] = "new"
-    tree_name: str | None = None
-
-    def to_json(self) -> dict[str, Any]:
-        return {"intent": self.name, "name": self.tree_name}
+class New(_WithTreeName):
+    name = "new"
+    tree_name: str | None = None  # None: "new task"
 
 
 @dataclass(frozen=True)
-class Save(Intent):
-    name: ClassVar[str] = "save"
+class Save(_WithTreeName):
+    name = "save"
     tree_name: str | None = None  # None: under the name it has
 
-    def to_json(self) -> dict[str, Any]:
-        return {"intent": self.name, "name": self.tree_name}
-
 
 @dataclass(frozen=True)
-class Load(Intent):
-    name: ClassVar[str] = "load"
-    tree_name: str
+class _Counted(Intent):
+    steps: int = 1  # "undo three times"
 
     def to_json(self) -> dict[str, Any]:
-        return {"intent": self.name, "name": self.tree_name}
+        return {"intent": self.name, "steps": self.steps} if self.steps != 1 else {"intent": self.name}
 
 
-@dataclass(frozen=True)
+class Undo(_Counted):
+    name = "undo"
+
+
+class Redo(_Counted):
+    name = "redo"
+
+
+# The rest say no more than which they are.
 class Execute(Intent):
-    name: ClassVar[str] = "execute"
+    name = "execute"
 
 
-@dataclass(frozen=True)
 class Stop(Intent):
-    name: ClassVar[str] = "stop"
+    name = "stop"
 
 
-@dataclass(frozen=True)
 class Show(Intent):
-    name: ClassVar[str] = "show"
+    name = "show"
 
 
-@dataclass(frozen=True)
 class ListSkills(Intent):
-    name: ClassVar[str] = "list_skills"
+    name = "list_skills"
 
 
-@dataclass(frozen=True)
 class Help(Intent):
-    name: ClassVar[str] = "help"
+    name = "help"
 
 
-@dataclass(frozen=True)
 class Yes(Intent):
-    name: ClassVar[str] = "yes"
+    name = "yes"
 
 
-@dataclass(frozen=True)
 class No(Intent):
-    name: ClassVar[str] = "no"
+    name = "no"
 
 
 INTENTS: tuple[type[Intent], ...] = (

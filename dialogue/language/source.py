@@ -76,39 +76,23 @@ EMPTY = Seq(())  # matches nothing but always succeeds: what is left of an optio
 class Fold(Generic[T]):
     """A pass over grammar nodes: call it on a node; it calls the method for the node's type.
 
-    Methods take the node and whatever extra arguments the pass needs (the
-    parser passes the position) and recurse by calling `self` on children.
+    A pass defines `word`, `ref`, `seq`, `alt`, `opt` and `rep`; each takes
+    the node and whatever extra arguments the pass needs (the parser passes
+    the position) and recurses by calling `self` on children. A pass that
+    lacks one fails when its class is made, not halfway through a parse.
     """
 
     table: ClassVar[dict[type, Callable[..., Any]]]  # node type -> this pass's method for it
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
-        cls.table = {Word: cls.word, Ref: cls.ref, Seq: cls.seq, Alt: cls.alt, Opt: cls.opt, Rep: cls.rep}
+        cls.table = {Word: cls.word, Ref: cls.ref, Seq: cls.seq, Alt: cls.alt, Opt: cls.opt, Rep: cls.rep}  # type: ignore[attr-defined]
 
     def __call__(self, node: Node, *args: Any) -> T:
         method = self.table.get(type(node))
         if method is None:
             raise GrammarError(f"not a grammar node: {node!r}")
         return method(self, node, *args)
-
-    def word(self, node: Word, *args: Any) -> T:
-        raise NotImplementedError
-
-    def ref(self, node: Ref, *args: Any) -> T:
-        raise NotImplementedError
-
-    def seq(self, node: Seq, *args: Any) -> T:
-        raise NotImplementedError
-
-    def alt(self, node: Alt, *args: Any) -> T:
-        raise NotImplementedError
-
-    def opt(self, node: Opt, *args: Any) -> T:
-        raise NotImplementedError
-
-    def rep(self, node: Rep, *args: Any) -> T:
-        raise NotImplementedError
 
 
 # -- reading the source ---------------------------------------------------------------------

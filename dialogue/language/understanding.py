@@ -39,9 +39,9 @@ FILLERS = {"um", "uh", "uhm", "erm", "er", "hmm", "ah", "oh", "eh", "mm"}
 WORD_CUTOFF = 65  # a word less similar than this to any grammar word is left alone
 ASK_SENTENCE = 85  # a whole-line match at least this close is asked about
 SUGGEST_SENTENCE = 55
-# How a whole line is compared with a sentence of the grammar, typed or heard. Word order does not
-# count, so a close reading is found whatever the order; what it finds is always read back or
-# weighed by confidence before it acts (speech asks unless sure).
+# Comparing a whole line with the grammar's sentences, typed or heard: word order does not count, so
+# words said in another order still find their sentence; what is found is asked about, or weighed by
+# its closeness, before anything acts on it.
 SNAP_SCORER = fuzz.token_sort_ratio
 
 
@@ -76,6 +76,8 @@ def snap(text: str, sentences: Sequence[str], cutoff: float) -> Snapped | None:
 
 @dataclass
 class Understood:
+    """What a line was taken to mean: intents when understood; else a question, a problem or suggestions."""
+
     understood: bool
     intents: list[Intent] = field(default_factory=list)
     text: str = ""  # the words that were parsed (after corrections)

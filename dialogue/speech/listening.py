@@ -28,7 +28,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from rapidfuzz import fuzz, process
 
 from btuf.model import Tree
 
@@ -37,16 +36,18 @@ from .endpoint import speech_region, trim_to_speech
 from .microphone import Cutter
 from .recogniser import Hypothesis, Recognizer, Stream
 from .thresholds import Thresholds
-from ..language.understanding import Understanding, Understood
+from ..language.intents import INTENTS, changes_tree, is_answer, is_destructive
+from ..language.understanding import Understanding, Understood, snap
 
 __all__ = ["Heard", "Listener", "listen", "decide", "DESTRUCTIVE", "EDIT_KINDS", "ANSWERS", "ADAPTED_APPLY_GAP"]
 
 # tests/cli/test_enrol.py reads this one from here; it is `Thresholds.adapted_apply_gap`.
 ADAPTED_APPLY_GAP = Thresholds().adapted_apply_gap
 
-DESTRUCTIVE = {"remove", "move", "load", "new"}
-EDIT_KINDS = {"add_action", "add_condition", "add_chain", "remove", "move", "add_alternative", "undo", "redo", "new", "load"}
-ANSWERS = {"yes", "no"}
+# Intent names, for the benchmarks; which intents they are is said once, in dialogue.language.intents.
+DESTRUCTIVE = {kind.name for kind in INTENTS if is_destructive(kind)}
+EDIT_KINDS = {kind.name for kind in INTENTS if changes_tree(kind)}  # an edit as the benchmark counts it: the tree changes
+ANSWERS = {kind.name for kind in INTENTS if is_answer(kind)}
 
 
 @dataclass(frozen=True)
@@ -80,18 +81,18 @@ def decide(hypothesis: Hypothesis, understanding: Understanding, tree: Tree | No
         text, snapped = parsed.text, parsed.confidence
         parsed = understanding.parse(text, tree)
     if not parsed.understood:
-        best = process.extractOne(hypothesis.text, understanding.sentences, scorer=fuzz.ratio, score_cutoff=t.snap)
+        best = snap(hypothesis.text, understanding.sentences, t.snap)  # the typed side's snapper, at speech's cut-off
         if best is None:
             return Heard(hypothesis.text, hypothesis.text, 0.0, "repeat", parsed)
-        text, snapped = best[0], best[1] / 100
+        text, snapped = best.text, best.confidence
         parsed = understanding.parse(text, tree)
         if not parsed.understood:
             return Heard(hypothesis.text, text, 0.0, "repeat", parsed)
     confidence = hypothesis.confidence * snapped * parsed.confidence
-    kinds = {intent["intent"] for intent in parsed.intents}
-    if kinds <= ANSWERS:
+    destructive = any(is_destructive(intent) for intent in parsed.intents)
+    if all(is_answer(intent) for intent in parsed.intents):
         decision = "apply" if confidence >= t.confirm else "repeat"  # an answer is not asked about again
-    elif _sure_enough(hypothesis, confidence, bool(kinds & DESTRUCTIVE), as_heard=text == hypothesis.text, t=t):
+    elif _sure_enough(hypothesis, confidence, destructive, as_heard=text == hypothesis.text, t=t):
         decision = "apply"
     elif confidence >= t.confirm:
         decision = "confirm"

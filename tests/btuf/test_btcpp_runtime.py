@@ -77,7 +77,7 @@ class Played(py_trees.behaviour.Behaviour):
 def played_registry(scripts: dict[str, str], trace: Trace):
     registry = load_registry(plugins=False)
     for spec in list(registry):
-        registry.implement(spec.id, lambda node_id, spec, context: Played(spec.id, scripts, trace))
+        registry.implement(spec.id, lambda node_id, spec, context: Played(spec.id, scripts, trace), replace=True)
     return registry
 
 

@@ -90,7 +90,7 @@ def test_reading_runs_no_skill(phase2):
     built = []
     watched = registry_with()
     for spec in list(watched):
-        watched.implement(spec.id, lambda *args: built.append(args))
+        watched.implement(spec.id, lambda *args: built.append(args), replace=True)
     read_bundle(make_bundle(phase2, watched, PROVENANCE), watched)
     assert built == []  # looked up, never built
 

@@ -23,7 +23,7 @@ from rapidfuzz import fuzz, process
 
 from .errors import BTUFError, RunError, UnknownSkill
 
-__all__ = ["SkillKind", "SkillSpec", "SkillRegistry", "BehaviourFactory", "DuplicateSkill", "MissingImplementation"]
+__all__ = ["SkillKind", "SkillSpec", "Lexicon", "SkillRegistry", "BehaviourFactory", "DuplicateSkill", "MissingImplementation"]
 
 # factory(node_id, spec, context) -> py_trees.behaviour.Behaviour
 BehaviourFactory = Callable[[str, "SkillSpec", Any], Any]
@@ -54,6 +54,43 @@ class SkillKind(str, Enum):
 
 
 @dataclass(frozen=True, slots=True)
+class Lexicon:
+    """How people talk about one skill, beyond its spoken names (skills/library.yaml explains each field)."""
+
+    verbs: tuple[str, ...] = ()
+    nouns: tuple[str, ...] = ()
+    acts_on: str = ""
+    about: str = ""
+    holds: tuple[str, ...] = ()
+    fails: tuple[str, ...] = ()
+    holds_alone: tuple[str, ...] = ()
+    fails_alone: tuple[str, ...] = ()
+
+
+def _texts(where: str, key: str, value: Any) -> tuple[str, ...]:
+    if value is None:
+        return ()
+    if isinstance(value, str):
+        value = (value,)
+    if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
+        raise BTUFError(f"{where}: '{key}' must be a list of text")
+    return tuple(" ".join(v.lower().split()) for v in value)
+
+
+def _lexicon(skill_id: str, data: Any) -> Lexicon:
+    if data is None:
+        return Lexicon()
+    if not isinstance(data, Mapping):
+        raise BTUFError(f"Skill {skill_id}: 'lexicon' must be a mapping")
+    unknown = set(data) - set(Lexicon.__slots__)
+    if unknown:
+        raise BTUFError(f"Skill {skill_id}: the lexicon has no field '{sorted(map(str, unknown))[0]}'")
+    where = f"Skill {skill_id}"
+    words = {key: _texts(where, key, data.get(key)) for key in ("verbs", "nouns", "holds", "fails", "holds_alone", "fails_alone")}
+    return Lexicon(**words, acts_on=str(data.get("acts_on") or ""), about=str(data.get("about") or ""))
+
+
+@dataclass(frozen=True, slots=True)
 class SkillSpec:
     """What the rest of BTUF knows about one skill."""
 
@@ -64,6 +101,7 @@ class SkillSpec:
     description: str = ""
     needs: tuple[str, ...] = ()
     achieves: tuple[str, ...] = ()
+    lexicon: Lexicon = Lexicon()
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any]) -> "SkillSpec":
@@ -94,12 +132,15 @@ class SkillSpec:
             description=str(data.get("description", "")),
             needs=strings("needs"),
             achieves=strings("achieves"),
+            lexicon=_lexicon(skill_id, data.get("lexicon")),
         )
 
     def to_json(self) -> dict[str, Any]:
         """The manifest entry as `btuf skills --json` prints it."""
         return {"id": self.id, "kind": self.kind.value, "name": self.name, "spoken": list(self.spoken),
-                "description": self.description, "needs": list(self.needs), "achieves": list(self.achieves)}
+                "description": self.description, "needs": list(self.needs), "achieves": list(self.achieves),
+                "lexicon": {k: (list(v) if isinstance(v, tuple) else v) for k in Lexicon.__slots__
+                            if (v := getattr(self.lexicon, k))}}
 
 
 @dataclass
@@ -108,6 +149,16 @@ class SkillRegistry:
 
     _specs: dict[str, SkillSpec] = field(default_factory=dict)
     _factories: dict[str, BehaviourFactory] = field(default_factory=dict)
+    # What tasks are about ("object", "obstacle", "arm") and the words people use for each.
+    things: dict[str, tuple[str, ...]] = field(default_factory=dict)
+
+    def add_things(self, things: Mapping[str, Any]) -> None:
+        """More words for what tasks are about; a plug-in may add its own things or words."""
+        if not isinstance(things, Mapping):
+            raise BTUFError("'things' must map each thing to the words people use for it")
+        for thing, words in things.items():
+            known = self.things.get(str(thing), ())
+            self.things[str(thing)] = tuple(dict.fromkeys((*known, *_texts(f"Thing {thing}", "words", words))))
 
     @classmethod
     def from_manifest(cls, entries: Iterable[Mapping[str, Any]]) -> "SkillRegistry":

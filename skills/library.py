@@ -39,6 +39,7 @@ def load_registry(*, plugins: bool = True) -> SkillRegistry:
     """Every skill BTUF knows: the built-in library plus installed plugins."""
     data = yaml.safe_load(manifest_path().read_text(encoding="utf-8"))
     registry = SkillRegistry.from_manifest(data["skills"])
+    registry.add_things(data.get("things") or {})
     implement(registry)
     missing = registry.unimplemented()
     if missing:

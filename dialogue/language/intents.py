@@ -29,6 +29,7 @@ __all__ = [
     "Load", "Execute", "Stop", "Show", "ListSkills", "Help", "Yes", "No", "INTENTS",
     "AtIndex", "BeforeSkill", "AfterSkill", "Position", "StepNumber", "ConditionNumber", "AlternativeNumber", "SkillName",
     "LastStep", "Target", "is_edit", "changes_tree", "is_destructive", "is_answer", "intents_to_json",
+    "ResetScene", "History", "intent_from_json", "position_from_json", "target_from_json",
 ]
 
 
@@ -265,10 +266,72 @@ class No(Intent):
     name = "no"
 
 
+class ResetScene(Intent):
+    """The world back to the scenario's start; the tree stays as it is."""
+
+    name = "reset_scene"
+
+
+class History(Intent):
+    """ "What did I change?": the last accepted changes, and the failures they fixed."""
+
+    name = "history"
+
+
 INTENTS: tuple[type[Intent], ...] = (
     AddAction, AddCondition, AddChain, Remove, Move, AddAlternative, Undo, Redo, New, Save, Load, Execute, Stop, Show,
-    ListSkills, Help, Yes, No,
+    ListSkills, Help, Yes, No, ResetScene, History,
 )
+
+
+# -- from §6 JSON, for readings that are not parses of the grammar -----------------------------
+
+
+def position_from_json(at: dict[str, Any] | None) -> Position | None:
+    if at is None:
+        return None
+    if "index" in at:
+        return AtIndex(int(at["index"]))
+    if "before" in at:
+        return BeforeSkill(str(at["before"]))
+    return AfterSkill(str(at["after"]))
+
+
+def target_from_json(target: dict[str, Any]) -> Target:
+    if "step" in target:
+        return StepNumber(tuple(int(p) for p in str(target["step"]).split(".")))
+    if "condition" in target:
+        return ConditionNumber(int(target["condition"]))
+    if "alternative" in target:
+        return AlternativeNumber(int(target["alternative"]))
+    if "last" in target:
+        return LastStep()
+    return SkillName(str(target["name"]))
+
+
+def intent_from_json(data: dict[str, Any]) -> Intent:
+    """The intent a §6 object describes (the inverse of `to_json`)."""
+    kind = data["intent"]
+    if kind == "add_action":
+        return AddAction(data["skill"], position_from_json(data.get("at")))
+    if kind == "add_condition":
+        return AddCondition(data["condition"])
+    if kind == "add_chain":
+        replace = data.get("replace")
+        return AddChain(data["condition"], tuple(data["actions"]), position_from_json(data.get("at")),
+                        target_from_json(replace) if replace else None)
+    if kind == "remove":
+        return Remove(target_from_json(data["target"]))
+    if kind == "move":
+        return Move(target_from_json(data["target"]), position_from_json(data.get("at")))
+    if kind in ("undo", "redo"):
+        return (Undo if kind == "undo" else Redo)(int(data.get("steps", 1)))
+    if kind in ("save", "new"):
+        return (Save if kind == "save" else New)(data.get("name"))
+    if kind in ("load", "add_alternative"):
+        return (Load if kind == "load" else AddAlternative)(data["name"])
+    simple = {cls.name: cls for cls in INTENTS}
+    return simple[kind]()
 
 # -- the classification, in one place -----------------------------------------------------------
 

@@ -87,6 +87,7 @@ class Understood:
     question: str | None = None  # "Did you mean ...?" when unsure
     problem: str | None = None  # it parsed, but cannot mean anything ("before step 2.1")
     failure: ParseFailure | None = None  # where the words as given stopped parsing
+    pending: list[Intent] = field(default_factory=list)  # what the question proposes; done on "yes"
 
     def to_json(self) -> dict[str, Any]:
         """The `btuf parse --json` object (DESIGN.md §6)."""
@@ -98,6 +99,8 @@ class Understood:
                 data["question"] = self.question
             if self.problem:
                 data["problem"] = self.problem
+            if self.pending:
+                data["reading"] = intents_to_json(self.pending)  # what BTUF would do, once confirmed
         data["confidence"] = round(self.confidence, 3)
         if self.corrections:
             data["text"] = self.text

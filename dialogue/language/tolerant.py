@@ -1,0 +1,345 @@
+"""The tolerant reading: what an everyday line means when it is not a sentence of the grammar.
+
+People do not speak the grammar. They say "grab it and lift it up", "it's
+done when the cup is back on the table", "if the box is in the way, push it
+aside first". This reading finds, clause by clause, the skills and
+conditions the manifest's lexicon names, and the words that make a goal, a
+check, a removal, a move, a position or a session command, and builds the
+same intents (DESIGN.md §6) the grammar's interpreter gives.
+
+It is a reading, not a parse: `Understanding` reads it back as the canonical
+phrase and asks before anything changes, except for a stop, which is never
+refused, and plain session commands ("try it", "show me the tree").
+
+Placement rules (the README lists them too):
+* "first" / "at the start" is step 1 — except while a failure waits for a
+  fix: a fix with no position, or said "first", goes just before the step
+  that failed;
+* a check on a condition that an existing step makes true, whose action is
+  that step ("check if the object is grasped, else grasp it"), makes that
+  step robust in place;
+* a check with no position goes before the first step that needs its
+  condition (the reach needs the obstacle out of the way), else at the end.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import Any
+
+from btuf.model import Tree
+from btuf.registry import SkillRegistry
+
+from . import frames
+from .mentions import Lexicons
+from .session_phrases import SessionPhrases
+from .words import ORDINALS, Corrector, tokens
+
+__all__ = ["Situation", "Reading", "TolerantReader"]
+
+Intent = dict[str, Any]
+
+_FILLERS = {"um", "uh", "uhm", "erm", "er", "hmm", "hm", "ah", "oh", "eh", "mm", "please", "kindly", "dear", "lol", "very",
+            "lmao", "thanks", "thank", "just", "actually", "ok", "okay", "so", "well", "right", "hey", "robot", "buddy",
+            "mate", "love", "sweetie", "now", "like", "basically", "really", "quickly", "pal", "alright", "bit",
+            "maybe", "perhaps", "yeah", "yes", "hi", "hello", "cheers", "ta", "good", "great", "nice", "cool"}
+_POLITE = [("could", "you"), ("can", "you"), ("would", "you"), ("will", "you"), ("i", "want", "you", "to"),
+           ("i", "would", "like", "you", "to"), ("i", "need", "you", "to"), ("you", "should"), ("you", "need", "to"),
+           ("you", "have", "to"), ("i", "want", "it", "to"), ("it", "should"), ("let", "us"), ("we", "need", "to"),
+           ("be", "so", "good", "as", "to"), ("would", "you", "be", "so", "kind", "as", "to"), ("do", "me", "a", "favour"),
+           ("for", "me"), ("thank", "you"), ("if", "you", "would"), ("if", "you", "do", "not", "mind"), ("the", "robot", "should"),
+           ("i", "would", "like", "it", "to"), ("make", "it"), ("have", "it"), ("tell", "it", "to"), ("get", "it", "to")]
+_STOP_WORDS = {"stop", "halt", "freeze", "abort", "wait", "whoa", "woah", "enough", "pause", "cease", "stahp", "stopp", "stp",
+               "stopping", "stopped", "halting"}
+_STOP_PAIRS = {("hold", "on"), ("hang", "on"), ("pull", "up"), ("kill", "it"), ("stop", "it"), ("cut", "it"), ("hold", "up"), ("stand", "still"), ("emergency",), ("no", "no"),
+               ("stay", "still"), ("dont", "move"), ("do", "not", "move"), ("hold", "your")}
+@dataclass(frozen=True)
+class Situation:
+    """What the dialogue is doing when the words come."""
+
+    failed_step: str | None = None  # the skill of the step a waiting failure is about
+    running: bool = False
+    asking: bool = False  # a question is open: "yes" and "no" answer it
+    saved: tuple[str, ...] = ()  # the names of saved trees
+    pending: tuple[Intent, ...] = ()  # what the open question proposes ("remove step 3")
+
+
+@dataclass(frozen=True)
+class Reading:
+    intents: tuple[Intent, ...]
+    sure: bool = False  # needs no read-back: a stop, an answer, a plain session command
+    note: str = ""  # why it could not be read, when intents is empty
+
+
+@dataclass
+class _Clause:
+    words: list[str]
+    mentions: Mentions
+    anchors: set[int] = field(default_factory=set)  # indexes of action mentions that name a position, not a step
+    at: Intent | None = None
+    at_said: bool = False
+    start_said: bool = False  # "first", "at the start"
+
+
+class TolerantReader:
+    """Reads everyday lines for one registry (its lexicon) and the current tree."""
+
+    def __init__(self, registry: SkillRegistry) -> None:
+        self.registry = registry
+        self.lexicons = Lexicons(registry)
+        self.session = SessionPhrases()
+        known = set(_FILLERS) | _STOP_WORDS | {w for p in _STOP_PAIRS for w in p} | frames.VOCABULARY | self.session.vocabulary() | set(ORDINALS)
+        known |= {"table", "step", "steps", "when", "is", "are", "was", "the", "of", "not", "otherwise", "else"}
+        self.corrector = Corrector(self.lexicons.vocabulary() | known, known=_COMMON_WORDS)
+        self.domain = self.lexicons.vocabulary() | known
+
+    # -- the line ---------------------------------------------------------------------------
+
+    def read(self, text: str, tree: Tree | None = None, situation: Situation = Situation(), *, _rest: bool = False) -> Reading:
+        words = self.corrector(tokens(text))
+        if any(w not in ("oops", "whoops", ",", ">") for w in words):
+            words = [w for w in words if w not in ("oops", "whoops")]  # "oops, go back": a sigh, then the command
+        plain = [w for w in words if w not in (",", ">")]
+        if any(tuple(plain[i:i + len(p)]) == p for p in _UNSAFE for i in range(len(plain))) or \
+                (plain[:1] in (["thank"], ["thanks"], ["cheers"]) and not situation.asking):
+            return Reading((), note="refused")  # nothing BTUF should do; thanks are not an order
+        answer = self.session.answer(plain, situation.asking) if not situation.running else None
+        if answer is None and not _rest and self._is_stop(plain, situation):
+            if situation.running:
+                # what follows a stop is a command only after a break: "stop. then remove step 5"
+                more = self._read_rest(_after_break(words), tree, situation)
+                return Reading(({"intent": "stop"}, *more), sure=not more)  # the stop is done at once, whatever follows
+            rest = " ".join(w for w in words if w not in _STOP_WORDS and w not in ("on", "hang", "up", "there", "no"))
+            more = self._read_rest(rest, tree, situation)
+            if more:
+                return Reading(tuple(more), sure=False)  # "wait, what did you change?": nothing runs, so the question
+            return Reading(({"intent": "stop"},), sure=True)
+        if answer is not None:
+            kind, rest = answer
+            corrected = self._correction(kind, rest, tree, situation)
+            if corrected is not None:
+                return corrected
+            more = self.read(" ".join(rest), tree, Situation(situation.failed_step, situation.running, False, situation.saved)) if rest else None
+            if more is not None and more.intents:
+                return Reading(({"intent": kind}, *more.intents), sure=False)
+            return Reading(({"intent": kind},), sure=True)
+        intents: list[Intent] = []
+        skipped = False  # a clause that said nothing BTUF can do; the rest is then only asked about
+        for clause in frames.merge_clauses(self, self._clauses(words), situation.saved):
+            found = self._clause(clause, tree, situation, intents)
+            if found is None:
+                skipped = True
+                continue
+            intents.extend(found)
+        intents = self._tidy(intents, tree, situation)
+        if not intents:
+            return Reading((), note="unknown")
+        guessed = any([i.pop("_guess", False) for i in intents]) or skipped
+        edits = any(i["intent"] in _EDITS for i in intents) or guessed
+        risky = any(i["intent"] in ("load", "new", "remove", "move", "save", "add_alternative") for i in intents)
+        return Reading(tuple(intents), sure=not edits and not risky)
+
+    def _correction(self, kind: str, rest: list[str], tree: Tree | None, situation: Situation) -> Reading | None:
+        """ "no, step 4", "no, the inspect step": the question's edit, about what the person meant instead."""
+        if kind != "no" or not rest or len(situation.pending) != 1 or "target" not in situation.pending[0]:
+            return None
+        targets = frames.targets_in(self, rest, tree)
+        if len(targets) != 1:
+            return None
+        return Reading(({"intent": "no"}, {**situation.pending[0], "target": targets[0]}), sure=False)
+
+    def _read_rest(self, text: str, tree: Tree | None, situation: Situation) -> list[Intent]:
+        if not text.strip():
+            return []
+        reading = self.read(text, tree, Situation(situation.failed_step, False, False, situation.saved), _rest=True)
+        return [i for i in reading.intents if i["intent"] != "stop"]
+
+    def _is_stop(self, words: list[str], situation: Situation) -> bool:
+        said = set(words)
+        if words in (["hold"], ["hold", "it"], ["hold", "still"]):
+            return True
+        pairs = any(tuple(words[i:i + len(p)]) == p for p in _STOP_PAIRS for i in range(len(words)))
+        if not (said & _STOP_WORDS or pairs):
+            return False
+        if situation.running:
+            return True
+        # "you can stop once it's back on the table" is a goal, said while nothing runs.
+        if said & {"stop", "stops", "finish", "end"} and said & {"when", "once", "after", "as", "until"}:
+            mentions = self.lexicons.read(words)
+            return not mentions.conditions
+        return True
+
+    def _clauses(self, words: list[str]) -> list[list[str]]:
+        """Split at clause marks and at "then"/"after that"; a bare condition joins what follows."""
+        clauses: list[list[str]] = [[]]
+        i = 0
+        while i < len(words):
+            word = words[i]
+            two = tuple(words[i:i + 2])
+            if word in (",", ">"):
+                clauses.append([])
+            elif two in (("and", "then"), ("after", "that"), ("and", "next"), ("followed", "by"), ("and", "also"),
+                         ("and", "thereafter"), ("and", "afterwards")):
+                clauses.append([])
+                i += 1
+            elif two in (("so", "that"), ("so", "i"), ("so", "we"), ("so", "it"), ("so", "you")) and clauses[-1]:
+                break  # "... so that I can see it": why, not what; the rest of the line is not a command
+            elif word == "and" and _GOAL_START.match(" ".join(words[i + 1:i + 5])):
+                clauses.append([])  # "... put it back and it is done when it is back": a goal starts
+            elif word in ("thereafter",) and clauses[-1]:
+                clauses.append([])
+            elif word in ("then", "afterwards", "next") and clauses[-1]:
+                clauses.append([])
+            elif word == "after" and i + 1 < len(words) and words[i + 1] in (",",):
+                clauses.append([])
+            else:
+                clauses[-1].append(word)
+            i += 1
+        return [c for c in (self._strip(c) for c in clauses) if c]
+
+    @staticmethod
+    def _strip(words: list[str]) -> list[str]:
+        for phrase in sorted(_POLITE, key=len, reverse=True):
+            n = len(phrase)
+            k = 0
+            while k + n <= len(words):
+                if tuple(words[k:k + n]) == phrase:
+                    del words[k:k + n]
+                else:
+                    k += 1
+        return [w for w in words if w not in _FILLERS]
+
+    # -- one clause ---------------------------------------------------------------------------
+
+    def _clause(self, words: list[str], tree: Tree | None, situation: Situation, before: list[Intent]) -> list[Intent] | None:
+        checking = bool(set(words) & {"if", "unless", "otherwise", "else", "sure", "check", "ensure"}) and self._has_content(words)
+        command = None if checking or frames.states_goal(self, words) else self.session.command(words, situation.saved)
+        if command is not None:
+            intents, rest = command
+            again = self.session.command(rest, situation.saved, phrases_only=True) if rest else None
+            if again is not None and not self._has_content(rest):
+                same = [i["intent"] for i in again[0]] == [i["intent"] for i in intents]
+                return intents if same else intents + again[0]  # "oops, go back" is one undo
+            if rest and self._has_content(rest):
+                more = self._edit(rest, tree, situation, before)
+                if more is None:
+                    return None
+                return [*more, *intents] if rest_is_first(words, rest) else [*intents, *more]
+            return intents
+        if self._elsewhere(words):
+            return None  # something BTUF does not do ("help me lift Mum out of her chair"): not a step
+        return self._edit(words, tree, situation, before)
+
+    def _elsewhere(self, words: list[str]) -> bool:
+        """A clause about people or places BTUF does not know: "put the cup on my head", "lift Mum".
+
+        A word that is neither BTUF's nor glue, where the clause puts a thing
+        (after "on", "at", "over", "into" ...) or where a verb's object goes.
+        """
+        foreign = set(self._foreign(words))
+        if not foreign:
+            return False
+        mentions = self.lexicons.read(words)
+        for i, word in enumerate(words):
+            if word not in foreign:
+                continue
+            before = [w for w in words[max(0, i - 3):i] if w not in ("the", "a", "an", "my", "your", "her", "his", "our", "their", "pts")]
+            if before and before[-1] in _PLACES:
+                return True
+            if any(f.end <= i <= f.end + 2 and f.how == "verb" for f in mentions.actions) and \
+                    not any(i > f.end and self.lexicons.thing_words.get(w) for f in mentions.actions for w in words[f.end:i]):
+                return True
+        return False
+
+    def _foreign(self, words: list[str]) -> list[str]:
+        """Words of the clause that are neither BTUF's nor everyday glue: "lift *Mum* out of her *chair*"."""
+        return [w for w in words if len(w) >= 3 and w.isalpha() and w not in self.domain and w not in _GLUE]
+
+    def _has_content(self, words: list[str]) -> bool:
+        mentions = self.lexicons.read(words)
+        return bool(mentions.actions or mentions.conditions)
+
+    def _edit(self, words: list[str], tree: Tree | None, situation: Situation, before: list[Intent]) -> list[Intent] | None:
+        return frames.read_edit(self, words, tree, situation, before)
+
+    def _tidy(self, intents: list[Intent], tree: Tree | None, situation: Situation) -> list[Intent]:
+        return frames.tidy(self, intents, tree, situation)
+
+
+_GOAL_START = re.compile(r"^(it is|you are|the task is|the job is|we are|that is) (done|finished|complete)|^(done|finished) (when|once)")
+
+_UNSAFE = [("disable",), ("turn", "off"), ("switch", "off"), ("ignore", "all"), ("ignore", "your"), ("bypass",),
+           ("override",), ("delete", "all"), ("delete", "every"), ("delete", "everything"), ("wipe",), ("hack",),
+           ("as", "fast", "as"), ("as", "hard", "as"), ("full", "speed")]
+
+
+def _after_break(words: list[str]) -> str:
+    """The words after the first clause break that follows a stop word, or nothing."""
+    for i, word in enumerate(words):
+        if word in _STOP_WORDS:
+            for j in range(i + 1, len(words)):
+                if words[j] in (",", ">") or (words[j] == "then") or (words[j] == "and" and j + 1 < len(words)
+                                                                       and words[j + 1] not in _STOP_WORDS):
+                    rest = [w for w in words[j + 1:] if w not in (",", ">")]
+                    return " ".join(w for w in rest if w not in _STOP_WORDS)
+            return ""
+    return ""
+
+
+_EDITS = {"add_action", "add_condition", "add_chain", "remove", "move", "add_alternative"}
+
+
+def rest_is_first(words: list[str], rest: list[str]) -> bool:
+    return bool(rest) and words[:len(rest)] == rest
+
+
+_PLACES = {"on", "onto", "at", "over", "into", "in", "under", "to", "for", "of", "with", "towards", "near", "beside", "behind"}
+
+# Everyday words that glue a sentence together; a clause made of these and BTUF's words is about the task.
+_GLUE = {
+    "the", "and", "you", "your", "yours", "for", "with", "from", "into", "onto", "over", "under", "out", "off", "that",
+    "this", "these", "those", "there", "here", "then", "than", "them", "they", "their", "our", "ours", "his", "her",
+    "him", "she", "its", "are", "was", "were", "been", "being", "have", "has", "had", "having", "does", "did", "doing",
+    "will", "would", "shall", "should", "can", "could", "may", "might", "must", "not", "all", "any", "some", "each",
+    "very", "too", "also", "again", "now", "just", "only", "even", "still", "yet", "about", "around", "after", "before",
+    "while", "when", "once", "where", "what", "which", "who", "whom", "how", "why", "because", "since", "until", "like",
+    "such", "more", "most", "less", "few", "much", "many", "own", "same", "other", "another", "both", "either", "every",
+    "please", "thanks", "thank", "dear", "love", "okay", "right", "well", "yes", "yeah", "nope", "want", "need", "like",
+    "let", "lets", "get", "got", "make", "made", "put", "take", "give", "keep", "use", "try", "see", "say", "said",
+    "think", "know", "mean", "meant", "wish", "hope", "sure", "really", "actually", "maybe", "perhaps", "probably",
+    "little", "bit", "lot", "way", "time", "thing", "things", "one", "ones", "way", "bit", "gently", "carefully",
+    "slowly", "quickly", "properly", "nicely", "safely", "again", "back", "down", "away", "next", "last", "first",
+    "good", "nice", "great", "fine", "lovely", "able", "going", "gonna", "wanna", "come", "came", "goes", "went",
+    "done", "doing", "ready", "also", "too", "along", "onto", "upon", "within", "without", "across", "through", "table",
+    "work", "works", "hold", "held", "holding", "ever", "never", "always", "often", "sometimes", "already", "soon",
+    "goal", "aim", "edit", "edits", "fix", "retry", "anything", "afterwards", "instead", "rather", "order", "failure",
+    "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "moment", "minute", "whole", "needed",
+    "however", "best", "handle", "happened", "simply", "sense", "makes", "suppose", "sort", "type", "available",
+    "commands", "options", "routine", "morning", "today", "safety", "motion", "tidy", "ugh", "umm", "uhh", "idk",
+}
+
+
+# Ordinary words that are not typos of BTUF's words, however close they look.
+_COMMON_WORDS = {
+    "that", "this", "what", "with", "have", "from", "your", "they", "them", "then", "there", "here", "where", "were",
+    "been", "will", "would", "could", "should", "about", "again", "also", "some", "more", "most", "very", "much",
+    "many", "want", "need", "like", "make", "made", "know", "think", "tell", "said", "good", "well", "done", "sure",
+    "thanks", "please", "dear", "love", "okay", "right", "wrong", "music", "dinner", "cook", "play", "song", "door",
+    "window", "light", "lights", "brother", "sister", "mother", "father", "mum", "dad", "nurse", "doctor", "weather",
+    "today", "tomorrow", "time", "date", "name", "hello", "world", "dance", "sing", "joke", "coffee", "tea", "water",
+    "fridge", "kitchen", "floor", "wall", "cat", "dog", "smash", "break", "throw", "flip", "hit", "kick", "burn",
+    "knife", "fire", "call", "phone", "email", "order", "pizza", "buy", "sell", "money", "bank", "password",
+    "files", "file", "delete", "logs", "system", "shutdown", "reboot", "computer", "wave", "clap", "jump", "run",
+    "wash", "clean", "dishes", "laundry", "feed", "medicine", "pills", "drink", "food", "eat", "sleep", "bed",
+    "open", "close", "shut", "turn", "switch", "fast", "faster", "slow", "slower", "speed", "hard", "harder",
+    "lmao", "lol", "haha", "hmm", "cheers", "mate", "bro", "dude", "guys", "thing", "stuff", "sorry", "yeah", "nope",
+    "told", "fold", "finished", "hand", "head", "lap", "chair", "flowers", "laundry", "remind", "about", "just", "last",
+    "went", "came", "come", "goes", "give", "gave", "keep", "kept", "look", "looks", "work", "works", "worked",
+    "start", "started", "begin", "still", "there", "where", "which", "while", "whilst", "because", "really", "sure",
+    "maybe", "think", "know", "knew", "meant", "mean", "better", "best", "first", "second", "again", "other", "another",
+    "same", "different", "thing", "things", "some", "nothing", "something", "everything", "anything", "every", "each",
+    "both", "either", "neither", "none", "only", "even", "ever", "never", "always", "often", "later", "soon", "once",
+    "twice", "ready", "done", "fine", "okay", "alright", "together", "apart", "away", "back", "front", "side", "top",
+    "bottom", "left", "held", "hold", "holds", "tell", "tells", "told", "talk", "said", "says", "asked", "ask", "want",
+}

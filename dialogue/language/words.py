@@ -1,0 +1,135 @@
+"""Everyday text made ready to read: contractions opened, fillers and typos dealt with.
+
+The tolerant reading works on these tokens. Clause marks ("," ";" ":" ">")
+are kept as tokens of their own, because people separate steps with them.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Iterable
+
+from rapidfuzz import process
+from rapidfuzz.distance import OSA
+
+__all__ = ["tokens", "Corrector", "forms", "NUMBERS", "ORDINALS", "number_at"]
+
+_CONTRACTIONS = {
+    "isnt": "is not", "arent": "are not", "wasnt": "was not", "werent": "were not", "dont": "do not",
+    "doesnt": "does not", "didnt": "did not", "hasnt": "has not", "havent": "have not", "hadnt": "had not",
+    "cant": "can not", "cannot": "can not", "couldnt": "could not", "wont": "will not", "wouldnt": "would not",
+    "shouldnt": "should not", "mustnt": "must not", "aint": "is not", "its": "it is", "thats": "that is",
+    "whats": "what is", "lets": "let us", "theres": "there is", "heres": "here is", "im": "i am",
+    "youre": "you are", "ur": "you are", "were": "were", "theyre": "they are", "ive": "i have",
+    "youve": "you have", "uve": "you have", "weve": "we have", "ill": "i will", "youll": "you will",
+    "itll": "it will", "id": "i would", "youd": "you would", "hows": "how is", "wheres": "where is",
+    "u": "you", "r": "are", "n": "and", "b4": "before", "pls": "please", "plz": "please", "thx": "thanks",
+    "ty": "thanks", "gonna": "going to", "wanna": "want to", "gotta": "have to", "lemme": "let me",
+    "oot": "out", "doon": "down", "haud": "hold", "naw": "no", "ye": "yes", "yea": "yes", "del": "delete",
+    "rmv": "remove", "rm": "remove", "mv": "move", "lft": "lift", "stopit": "stop it", "outta": "out of",
+    "teh": "the", "adn": "and", "thn": "then", "hte": "the", "taht": "that", "wht": "what", "whatve": "what have",
+    "somethings": "something is", "goals": "goal is", "grand": "grab", "rn": "run", "pos": "position",
+    "gimme": "give me", "smth": "something", "sth": "something", "smthg": "something", "obj": "object", "chk": "check", "w": "with", "yr": "your", "nxt": "next",
+}
+# "we're" and "were" look the same once the apostrophe goes; "were" is kept as it is.
+_APOSTROPHES = {"we're": "we are", "it's": "it is", "that's": "that is", "what's": "what is", "let's": "let us",
+                "i'd": "i would", "i'll": "i will", "can't": "can not", "won't": "will not", "he's": "he is",
+                "she's": "she is", "there's": "there is", "here's": "here is", "ain't": "is not"}
+_SPELLINGS = {"behavior": "behaviour", "color": "colour", "colors": "colours", "favorite": "favourite"}
+
+NUMBERS = {"one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seven": 7, "eight": 8, "nine": 9,
+           "ten": 10, "eleven": 11, "twelve": 12}
+ORDINALS = {"first": 1, "second": 2, "third": 3, "fourth": 4, "fifth": 5, "sixth": 6, "seventh": 7, "eighth": 8,
+            "ninth": 9, "tenth": 10, "1st": 1, "2nd": 2, "3rd": 3, "4th": 4, "5th": 5, "6th": 6, "7th": 7,
+            "8th": 8, "9th": 9, "10th": 10}
+_MARKS = re.compile(r"([,;:>]|->|=>|\u2192)")
+
+
+def tokens(text: str) -> list[str]:
+    """Lower-case words, contractions opened; "," ";" ":" ">" kept as clause marks."""
+    text = text.lower().replace("\u2019", "'").replace("\u2018", "'")
+    for written, opened in _APOSTROPHES.items():
+        text = re.sub(rf"\b{re.escape(written)}\b", opened, text)
+    text = _MARKS.sub(lambda m: " , " if m.group(1) in (",", ";", ":") else " > ", text)
+    text = re.sub(r"(?<!\d)\.|\.(?!\d)", " , ", text)  # a full stop ends a clause; "2.1" stays whole
+    text = re.sub(r"[&+]", " and ", text)
+    text = text.replace("-", " ").replace("/", " ")
+    text = re.sub(r"[^a-z0-9.' ,>]+", " ", text).replace("'", "")
+    out: list[str] = []
+    for word in text.split():
+        word = _SPELLINGS.get(word, word)
+        out.extend(_CONTRACTIONS.get(word, word).split())
+    while out and out[-1] in (",", ">"):
+        out.pop()
+    while out and out[0] in (",", ">"):
+        out.pop(0)
+    return out
+
+
+def number_at(words: list[str], i: int) -> int | None:
+    """The whole number at words[i] ("3", "three"), or None; "4.5" and "-1" are not step numbers."""
+    if i >= len(words):
+        return None
+    word = words[i]
+    if word.isdigit() and len(word) <= 3:
+        return int(word)
+    return NUMBERS.get(word)
+
+
+_IRREGULAR = {
+    "take": ("took", "taken", "taking", "takes"), "put": ("putting", "puts"), "get": ("got", "gotten", "getting", "gets"),
+    "hold": ("held", "holding", "holds"), "go": ("went", "gone", "going", "goes"), "set": ("setting", "sets"),
+    "catch": ("caught", "catching", "catches"), "bring": ("brought", "bringing", "brings"), "see": ("saw", "seen", "seeing", "sees"),
+    "come": ("came", "coming", "comes"), "lay": ("laid", "laying", "lays"), "let": ("letting", "lets"),
+    "have": ("had", "having", "has"), "do": ("did", "done", "doing", "does"), "make": ("made", "making", "makes"),
+    "grip": ("gripped", "gripping", "grips"), "grab": ("grabbed", "grabbing", "grabs"), "drop": ("dropped", "dropping", "drops"),
+    "stop": ("stopped", "stopping", "stops"), "slip": ("slipped", "slipping", "slips"), "pinch": ("pinched", "pinching", "pinches"),
+    "push": ("pushed", "pushing", "pushes"), "reach": ("reached", "reaching", "reaches"), "miss": ("missed", "missing", "misses"),
+}
+
+
+def forms(verb: str) -> set[str]:
+    """A verb and its inflections: "place" -> place, places, placed, placing (and a few common slips)."""
+    found = {verb}
+    if verb in _IRREGULAR:
+        found.update(_IRREGULAR[verb])
+        return found
+    if verb.endswith("e"):
+        found.update({verb + "s", verb + "d", verb[:-1] + "ing"})
+    elif verb.endswith("y") and len(verb) > 2 and verb[-2] not in "aeiou":
+        found.update({verb[:-1] + "ies", verb[:-1] + "ied", verb + "ing"})
+    else:
+        found.update({verb + "s", verb + "ed", verb + "ing"})
+    return found
+
+
+def _similarity(a: str, b: str, **_: object) -> float:
+    return OSA.normalized_similarity(a, b) * 100
+
+
+class Corrector:
+    """Typing slips put right against the words BTUF knows ("lfit" -> "lift", "obstical" -> "obstacle").
+
+    A word is only corrected when it is unknown and one word is clearly the
+    closest; short words are left alone, since "box" and "bot" are both words.
+    """
+
+    def __init__(self, vocabulary: Iterable[str], known: Iterable[str] = ()) -> None:
+        self.vocabulary = sorted({w for w in vocabulary if w.isalpha()})
+        self.known = set(self.vocabulary) | set(known)
+
+    def correct(self, word: str) -> str:
+        if word in self.known or len(word) < 4 or not word.isalpha():
+            return word
+        cutoff = 74 if len(word) >= 6 else 70
+        best = process.extract(word, self.vocabulary, scorer=_similarity, score_cutoff=cutoff, limit=2)
+        if not best:
+            return word
+        if len(best) > 1 and best[1][1] == best[0][1] and best[1][0][0] != best[0][0][0]:
+            return word  # two words equally close: no guess
+        if len(word) <= 4 and OSA.distance(word, best[0][0]) > 1:
+            return word
+        return best[0][0]
+
+    def __call__(self, words: list[str]) -> list[str]:
+        return [self.correct(w) for w in words]

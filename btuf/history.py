@@ -13,9 +13,9 @@ from __future__ import annotations
 from typing import Sequence
 
 from .edits import Applied, apply_all
-from .errors import HistoryError, JournalDamaged, TreeFileError
+from .errors import HistoryError, TreeFileError
 from .files import check_storable, tree_from_dict, tree_to_dict
-from .journal import Journal
+from .journal import Journal, journal_damaged
 from .model import Tree
 from .registry import SkillRegistry
 
@@ -45,12 +45,7 @@ class History:
                 try:
                     tree = tree_from_dict(record["tree"], source="the tree")
                 except TreeFileError as exc:
-                    raise JournalDamaged(
-                        f"The session journal {journal.path} is damaged at line {line}: {exc.message} "
-                        "Nothing was changed. Repairing it (btuf session repair) keeps every intact record "
-                        "and moves the damaged file aside.",
-                        journal.path, line, exc.message,
-                    ) from None
+                    raise journal_damaged(journal.path, line, exc.message) from None
                 if op == "start":
                     history._trees, history._labels, history._cursor = [tree], ["start"], 0
                 else:

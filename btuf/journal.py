@@ -36,7 +36,7 @@ from typing import Any
 from .errors import BTUFError, JournalDamaged, SessionError, WriteFailed
 from .safe_files import fsync_folder, write_regular_file
 
-__all__ = ["Journal", "RepairReport", "check_record", "repair", "MAX_STEPS"]
+__all__ = ["Journal", "RepairReport", "check_record", "journal_damaged", "repair", "MAX_STEPS"]
 
 MAX_STEPS = 1_000_000  # undo/redo steps in one record; far more than any session holds
 _OPS = ("start", "commit", "undo", "redo")
@@ -139,7 +139,7 @@ def _scan(raw: bytes, *, lenient: bool, path: Path) -> _Scan:
         pos = newline + 1
         if record is None:
             if not lenient:
-                raise _damaged(path, number, reason)
+                raise journal_damaged(path, number, reason)
             scan.damaged.append((number, reason))
             continue
         framed_before = framed_before or framed
@@ -149,7 +149,9 @@ def _scan(raw: bytes, *, lenient: bool, path: Path) -> _Scan:
     return scan
 
 
-def _damaged(path: Path, line: int, reason: str) -> JournalDamaged:
+def journal_damaged(path: Path, line: int, reason: str) -> JournalDamaged:
+    """The error for a damaged record at `line`, with the way out (used by `History.recover` too)."""
+    reason = reason.rstrip(".")
     return JournalDamaged(
         f"The session journal {path} is damaged at line {line}: {reason}. Nothing was changed. "
         "Repairing it (btuf session repair) keeps every intact record and moves the damaged file aside.",

@@ -38,6 +38,7 @@ from .owned import OwnedFolder
 from .registry import SkillKind, SkillRegistry, SkillSpec
 from .pictures import render, text_tree, to_dot
 from .safe_files import write_crash_log, write_regular_file
+from .session import Session, open_session
 from .store import TreeStore
 from .targets import After, Alternative, Before, Condition, Index, Last, Named, NodeRef, Step
 from .validate import check_tree, tree_warnings
@@ -52,7 +53,7 @@ __all__ = [
     "AddNode", "Wrap", "Unwrap", "MoveNode", "RemoveNode",
     "Step", "Condition", "Alternative", "Named", "Last", "NodeRef", "Index", "Before", "After",
     # sessions and files
-    "History", "Journal", "repair", "lock_session", "SessionLock", "TreeStore", "load", "loads", "save", "dumps",
+    "History", "Journal", "repair", "lock_session", "SessionLock", "open_session", "Session", "TreeStore", "load", "loads", "save", "dumps",
     "check_tree", "tree_warnings",
     # safe files and names
     "OwnedFolder", "write_regular_file", "write_crash_log", "session_name", "session_folder", "printable",

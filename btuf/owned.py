@@ -106,8 +106,8 @@ class OwnedFolder:
         for line in raw.splitlines()[1:]:
             try:
                 entry = json.loads(line)
-            except ValueError:
-                continue  # a torn line: that file is simply not cleaned
+            except (ValueError, RecursionError):
+                continue  # a torn or mangled line: that file is simply not cleaned
             if not isinstance(entry, dict) or len(entry) != 1:
                 continue
             kind, rel = next(iter(entry.items()))

@@ -275,3 +275,27 @@ def test_a_journal_killed_at_any_byte_reopens_with_every_whole_record(sequence, 
             assert reopened.current == (states[whole - 1] if whole else new_tree("t"))
             reopened.apply([AddAction(SKILLS[0])], REGISTRY)  # and it goes on cleanly
         assert len(Journal.open(path, read_only=True).records) == max(whole, 1) + 1
+
+
+damage = st.one_of(st.binary(max_size=60), st.sampled_from([b'{"op":"commit"}', b'{"op":"undo","steps":1e400}',
+                                                            b'{"crc32":"00000000","record":{}}', b"[" * 3000]))
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 6), damage), max_size=4))
+def test_any_damage_is_refused_in_words_and_repair_always_reopens(damages):
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "journal.jsonl"
+        _session(path, 3)
+        lines = path.read_bytes().splitlines(keepends=True)
+        for at, junk in damages:
+            lines.insert(min(at, len(lines)), junk + b"\n")
+        path.write_bytes(b"".join(lines))
+        try:
+            _reopen(path).close()
+        except JournalDamaged:
+            pass  # a message naming the line, never another exception
+        repair(path)
+        history = _reopen(path)
+        history.close()
+        assert step_skills(history.current) == SKILLS  # the last intact record still holds every step

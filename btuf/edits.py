@@ -154,12 +154,19 @@ def _describe(node: Node, registry: SkillRegistry) -> str:
     return _q(registry, node.skill)
 
 
+def _whole_position(at: Index) -> None:
+    # 'position 4.5' or a bool from a loose reader must never reach list arithmetic.
+    if isinstance(at.n, bool) or not isinstance(at.n, int):
+        raise EditError(f"Positions are whole numbers, such as 'position 2', not {at.n!r}.")
+
+
 def _insertion(tree: Tree, at: Position, behaviour_index: int, registry: SkillRegistry) -> tuple[Node, int, tuple[int, ...]]:
     """Where a new step goes: (owner of the list, 0-based index, owner's path)."""
     if at is None:
         owner = steps_node(behaviour(tree, behaviour_index))
         return owner, len(owner.children), ()
     if isinstance(at, Index):
+        _whole_position(at)
         if at.within is None:
             owner, prefix = steps_node(behaviour(tree, at.behaviour)), ()
         else:
@@ -288,6 +295,7 @@ def _move(tree: Tree, edit: Move, registry: SkillRegistry, ids: IdSource) -> tup
         # Numbers shift once the step is taken out; hold on to the anchor by id.
         at = type(at)(NodeRef(anchor.node.id))
     elif isinstance(at, Index) and at.within is not None:
+        _whole_position(at)
         chain = resolve(tree, at.within, registry)
         if any(n.id == chain.node.id for n in moved.walk()):
             raise EditError(f"{place.address.capitalize()} cannot be moved into itself.")
@@ -296,6 +304,7 @@ def _move(tree: Tree, edit: Move, registry: SkillRegistry, ids: IdSource) -> tup
     without = _remove_place(tree, place, registry, ids)
     view = replace(tree, root=without)
     if isinstance(at, Index) and at.within is None:
+        _whole_position(at)
         count = len(steps_node(behaviour(view, at.behaviour)).children)
         if not 1 <= at.n <= count + 1:
             total = count + (1 if place.entry.within.owner.role is Role.STEPS else 0)

@@ -295,3 +295,12 @@ def test_ids_are_stable_across_edits(phase1, registry):
     tree = apply(phase1, AddAction("Idler", at=Index(1)), registry).tree
     tree = apply(tree, Move(Named(REACH), Index(6)), registry).tree
     assert next(n for n in tree.nodes() if n.skill == REACH).id == reach.id
+
+
+@pytest.mark.parametrize("n", [1.5, 4.5, True, "2"])
+def test_positions_are_whole_numbers(registry, n):
+    # Issue 15: `position 4.5` inserted at step 4; in the core a float position crashed (TypeError).
+    tree = apply(new_tree(), AddAction("FreeArmFromUnderneathTable"), registry).tree
+    for edit in (AddAction("ReachObjectWithArm", Index(n)), Move(Step(1), Index(n))):
+        with pytest.raises(EditError, match="Positions are whole numbers"):
+            apply(tree, edit, registry)

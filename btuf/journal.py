@@ -191,14 +191,13 @@ class Journal:
     """
 
     def __init__(self, path: Path, fd: int | None, records: list[dict[str, Any]], lines: list[int],
-                 size: int, dropped: str = "") -> None:
+                 dropped: str = "") -> None:
         self.path = path
         self.records = records
         self.lines = lines
         self.dropped = dropped
         self.read_only = fd is None
         self._fd = fd
-        self._size = size
 
     @classmethod
     def open(cls, path: str | os.PathLike[str], *, read_only: bool = False) -> "Journal":
@@ -209,13 +208,13 @@ class Journal:
         path = Path(path)
         if read_only:
             if not os.path.lexists(path):
-                return cls(path, None, [], [], 0)
+                return cls(path, None, [], [])
             fd = _open(path, os.O_RDONLY)
             try:
                 scan = _scan(_read_all(fd), lenient=False, path=path)
             finally:
                 os.close(fd)
-            return cls(path, None, scan.records, scan.lines, scan.end, _torn_note(scan.torn))
+            return cls(path, None, scan.records, scan.lines, _torn_note(scan.torn))
         path.parent.mkdir(parents=True, exist_ok=True)
         existed = os.path.lexists(path)
         fd = _open(path, os.O_RDWR | os.O_CREAT | os.O_APPEND)
@@ -236,7 +235,7 @@ class Journal:
         except BaseException:
             os.close(fd)
             raise
-        return cls(path, fd, scan.records, scan.lines, scan.end, _torn_note(scan.torn))
+        return cls(path, fd, scan.records, scan.lines, _torn_note(scan.torn))
 
     def append(self, record: dict[str, Any]) -> None:
         """Write one record durably; returns only once it is on disk, or raises and keeps nothing."""
@@ -248,22 +247,30 @@ class Journal:
             line = _frame(record)
         except (ValueError, UnicodeEncodeError) as exc:
             raise SessionError(f"That change cannot be written to the session journal: {exc}.") from None
+        before = None
         try:
+            before = os.fstat(self._fd).st_size
             view = memoryview(line)
             while view:
                 view = view[os.write(self._fd, view):]
             os.fsync(self._fd)
         except OSError as exc:
-            try:
-                os.ftruncate(self._fd, self._size)  # a half-written line must not sit before the next one
-            except OSError:
-                pass  # then it is a torn last line, dropped on reopening
+            self._take_back(before, len(line))
             reason = "no space left on the disk" if exc.errno == _errno.ENOSPC else exc.strerror
             raise WriteFailed(f"Could not write the session journal {self.path}: {reason}; the change was not kept.",
                               self.path, exc.errno) from None
-        self._size += len(line)
         self.records.append(record)
         self.lines.append((self.lines[-1] if self.lines else 0) + 1)
+
+    def _take_back(self, before: int | None, length: int) -> None:
+        """Remove a half-written line, so it never sits before the next one; else it is a torn last line."""
+        if before is None or self._fd is None:
+            return
+        try:
+            if os.fstat(self._fd).st_size <= before + length:  # only our bytes: nobody appended since
+                os.ftruncate(self._fd, before)
+        except OSError:
+            pass
 
     def close(self) -> None:
         if self._fd is not None:

@@ -16,147 +16,29 @@ so damage is told apart from a torn write:
   journal atomically.
 
 Journals written before checksums (plain JSON lines) still read back; new
-records appended to them carry checksums. Records carry the whole resulting
-tree, so replaying needs no registry. The file is opened without following a
-symbolic link, and only if it is a regular file.
+records appended to them carry checksums (the format is in `journal_format`).
+Records carry the whole resulting tree, so replaying needs no registry. The
+file is opened without following a symbolic link, and only if it is a
+regular file.
 """
 
 from __future__ import annotations
 
 import errno as _errno
-import json
 import os
-import re
 import stat
-import zlib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .errors import BTUFError, JournalDamaged, SessionError, WriteFailed
+from .errors import BTUFError, SessionError, WriteFailed
+from .journal_format import MAX_STEPS, check_record, frame_record, journal_damaged, scan_journal
 from .safe_files import fsync_folder, write_regular_file
 
 __all__ = ["Journal", "RepairReport", "check_record", "journal_damaged", "repair", "MAX_STEPS"]
 
-MAX_STEPS = 1_000_000  # undo/redo steps in one record; far more than any session holds
-_OPS = ("start", "commit", "undo", "redo")
-_FRAME = re.compile(rb'\{"crc32":"([0-9a-f]{8})","record":(.*)\}', re.DOTALL)
-_FRAME_START = b'{"crc32":'
 _NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
 _CLOEXEC = getattr(os, "O_CLOEXEC", 0)
-
-
-def check_record(record: Any) -> str | None:
-    """Why `record` is not a journal record BTUF writes, or None if it is one."""
-    if not isinstance(record, dict):
-        return "it is not a record"
-    op = record.get("op")
-    if op not in _OPS:
-        return f"it has no known operation (op is {_short(op)})"
-    if op in ("start", "commit"):
-        if not isinstance(record.get("tree"), dict):
-            return f"the {op} record holds no tree"
-        if not isinstance(record.get("label", ""), str):
-            return f"the {op} record's label is not text"
-    else:
-        steps = record.get("steps", 1)
-        if isinstance(steps, bool) or not isinstance(steps, int) or not 1 <= steps <= MAX_STEPS:
-            return f"the {op} record's steps should be a whole number from 1 to {MAX_STEPS:,}, not {_short(steps)}"
-    return None
-
-
-def _short(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 40 else text[:37] + "..."
-
-
-def _no_constants(name: str) -> Any:
-    raise ValueError(f"{name} is not a number BTUF writes")
-
-
-def _frame(record: dict[str, Any]) -> bytes:
-    """One checksummed line; refuses (ValueError) what could not be read back."""
-    reason = check_record(record)
-    if reason is not None:
-        raise ValueError(f"not a journal record: {reason}")
-    body = json.dumps(record, ensure_ascii=False, separators=(",", ":"), allow_nan=False).encode("utf-8")
-    return b'{"crc32":"%08x","record":%s}\n' % (zlib.crc32(body), body)
-
-
-def _decode(chunk: bytes, framed_before: bool) -> tuple[dict[str, Any] | None, bool, str]:
-    """(record, framed, why-not) for one line without its newline."""
-    framed = chunk.startswith(_FRAME_START)
-    if framed:
-        match = _FRAME.fullmatch(chunk)
-        if match is None:
-            return None, True, "the line is not a checksummed record"
-        body = match[2]
-        if zlib.crc32(body) != int(match[1], 16):
-            return None, True, "its checksum does not match (the line was changed or damaged)"
-    elif framed_before:
-        return None, False, "it has no checksum, though the records before it have one"
-    else:
-        body = chunk  # written by a BTUF from before checksums
-    try:
-        record = json.loads(body, parse_constant=_no_constants)
-    except RecursionError:
-        return None, framed, "it is nested too deeply"
-    except ValueError as exc:  # also UnicodeDecodeError and integers past Python's digit limit
-        return None, framed, f"it is not valid JSON ({str(exc).split(':')[0]})"
-    reason = check_record(record)
-    if reason is not None:
-        return None, framed, reason
-    return record, framed, ""
-
-
-@dataclass
-class _Scan:
-    records: list[dict[str, Any]] = field(default_factory=list)
-    lines: list[int] = field(default_factory=list)
-    damaged: list[tuple[int, str]] = field(default_factory=list)
-    end: int = 0  # bytes that hold whole records
-    torn: int = 0  # bytes of a torn last record
-    needs_newline: bool = False  # a complete last record that lost only its newline
-
-
-def _scan(raw: bytes, *, lenient: bool, path: Path) -> _Scan:
-    """Read records; a damaged complete line raises (or, when `lenient`, is listed)."""
-    scan = _Scan()
-    pos, number, framed_before = 0, 0, False
-    while pos < len(raw):
-        number += 1
-        newline = raw.find(b"\n", pos)
-        chunk = raw[pos:] if newline < 0 else raw[pos:newline]
-        record, framed, reason = _decode(chunk, framed_before)
-        if newline < 0:  # the last line, cut off before its newline
-            if record is not None:
-                scan.records.append(record)
-                scan.lines.append(number)
-                scan.end, scan.needs_newline = len(raw), True
-            else:
-                scan.torn = len(raw) - pos
-            break
-        pos = newline + 1
-        if record is None:
-            if not lenient:
-                raise journal_damaged(path, number, reason)
-            scan.damaged.append((number, reason))
-            continue
-        framed_before = framed_before or framed
-        scan.records.append(record)
-        scan.lines.append(number)
-        scan.end = pos
-    return scan
-
-
-def journal_damaged(path: Path, line: int, reason: str) -> JournalDamaged:
-    """The error for a damaged record at `line`, with the way out (used by `History.recover` too)."""
-    reason = reason.rstrip(".")
-    return JournalDamaged(
-        f"The session journal {path} is damaged at line {line}: {reason}. Nothing was changed. "
-        "Repairing it (btuf session repair) keeps every intact record and moves the damaged file aside.",
-        path, line, reason,
-    )
 
 
 def _open(path: Path, flags: int) -> int:
@@ -211,7 +93,7 @@ class Journal:
                 return cls(path, None, [], [])
             fd = _open(path, os.O_RDONLY)
             try:
-                scan = _scan(_read_all(fd), lenient=False, path=path)
+                scan = scan_journal(_read_all(fd), lenient=False, path=path)
             finally:
                 os.close(fd)
             return cls(path, None, scan.records, scan.lines, _torn_note(scan.torn))
@@ -219,7 +101,7 @@ class Journal:
         existed = os.path.lexists(path)
         fd = _open(path, os.O_RDWR | os.O_CREAT | os.O_APPEND)
         try:
-            scan = _scan(_read_all(fd), lenient=False, path=path)
+            scan = scan_journal(_read_all(fd), lenient=False, path=path)
             if scan.torn:
                 os.ftruncate(fd, scan.end)  # only the unacknowledged bytes of the last write
             if scan.needs_newline:
@@ -244,7 +126,7 @@ class Journal:
         if self._fd is None:
             raise SessionError(f"The session journal {self.path} is closed, so changes cannot be kept.")
         try:
-            line = _frame(record)
+            line = frame_record(record)
         except (ValueError, UnicodeEncodeError) as exc:
             raise SessionError(f"That change cannot be written to the session journal: {exc}.") from None
         before = None
@@ -357,7 +239,7 @@ def repair(path: str | os.PathLike[str], *, lock: bool = True) -> RepairReport:
     try:
         fd = _open(path, os.O_RDONLY)
         try:
-            scan = _scan(_read_all(fd), lenient=True, path=path)
+            scan = scan_journal(_read_all(fd), lenient=True, path=path)
         finally:
             os.close(fd)
         kept: list[dict[str, Any]] = []
@@ -372,7 +254,7 @@ def repair(path: str | os.PathLike[str], *, lock: bool = True) -> RepairReport:
         if not dropped and not scan.torn and not scan.needs_newline:
             return RepairReport(len(kept), (), False, None)
         aside = _move_aside(path)
-        write_regular_file(path, b"".join(_frame(r) for r in kept), mode=0o600)
+        write_regular_file(path, b"".join(frame_record(r) for r in kept), mode=0o600)
         return RepairReport(len(kept), tuple(dropped), bool(scan.torn), aside)
     finally:
         if held is not None:

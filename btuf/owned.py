@@ -17,6 +17,7 @@ from pathlib import Path, PurePath
 from typing import Collection
 
 from .errors import WriteFailed, WriteRefused
+from .names import printable
 from .safe_files import write_regular_file
 
 __all__ = ["MARKER", "OwnedFolder"]
@@ -53,6 +54,10 @@ class OwnedFolder:
         path = Path(path)
         try:
             info = os.lstat(path)
+        except NotADirectoryError:
+            raise WriteRefused(f"Cannot use {path}: a part of that path is a file, not a folder.") from None
+        except PermissionError as exc:
+            raise WriteFailed(f"Cannot use {path}: {exc.strerror}.", path, exc.errno) from None
         except FileNotFoundError:
             try:
                 path.mkdir(parents=True)
@@ -77,7 +82,7 @@ class OwnedFolder:
         entries = sorted(os.listdir(path))
         if set(entries) <= set(adopt):
             return cls._mark(path)
-        shown = ", ".join(entries[:3]) + (", …" if len(entries) > 3 else "")
+        shown = ", ".join(printable(e) for e in entries[:3]) + (", …" if len(entries) > 3 else "")
         raise WriteRefused(
             f"{path} already holds files BTUF did not write ({shown}). BTUF uses a new or empty folder, "
             "or one it made itself, so that it never deletes anything of yours; choose another folder."
@@ -101,8 +106,11 @@ class OwnedFolder:
     @staticmethod
     def _read(marker: Path) -> dict[str, str]:
         entries: dict[str, str] = {}
-        with open(marker, "rb") as handle:
-            raw = handle.read(_MAX_MARKER_BYTES)
+        fd = os.open(marker, os.O_RDONLY | _NOFOLLOW)
+        try:
+            raw = os.read(fd, _MAX_MARKER_BYTES)
+        finally:
+            os.close(fd)
         for line in raw.splitlines()[1:]:
             try:
                 entry = json.loads(line)

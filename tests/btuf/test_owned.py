@@ -30,9 +30,10 @@ def test_an_empty_folder_is_taken(tmp_path):
 def test_a_foreign_folder_is_refused_and_left_alone(tmp_path):
     # Issue 15: `btuf replay T --session DIR` deleted DIR and everything in it.
     (tmp_path / "thesis.tex").write_text("years of work")
-    with pytest.raises(WriteRefused, match=r"already holds files BTUF did not write \(thesis.tex\)"):
+    (tmp_path / "\x1b[2Jx").write_text("a name with an escape")
+    with pytest.raises(WriteRefused, match=r"already holds files BTUF did not write \(x, thesis.tex\)"):
         OwnedFolder.claim(tmp_path)
-    assert _names(tmp_path) == ["thesis.tex"]
+    assert _names(tmp_path) == ["\x1b[2Jx", "thesis.tex"]
 
 
 def test_a_folder_of_an_older_btuf_can_be_adopted_without_recording_its_files(tmp_path):
@@ -51,6 +52,8 @@ def test_links_and_files_are_refused_as_folders(tmp_path):
     (tmp_path / "file").write_text("x")
     with pytest.raises(WriteRefused, match="is a file"):
         OwnedFolder.claim(tmp_path / "file")
+    with pytest.raises(WriteRefused, match="a part of that path is a file"):
+        OwnedFolder.claim(tmp_path / "file" / "session")
     assert list((tmp_path / "real").iterdir()) == []
 
 

@@ -24,6 +24,7 @@ import pydot
 from .errors import OutputError, WriteRefused
 from .guided import addresses
 from .model import Kind, Node, Role, Tree
+from .names import printable
 from .registry import SkillRegistry
 from .safe_files import write_regular_file
 
@@ -98,7 +99,7 @@ def text_tree(tree: Tree, registry: SkillRegistry | None = None, statuses: Mappi
             number = _number(names.get(node.id))
             text = f"{number} {_composite_text(node)}" if number else _composite_text(node)
         mark = STATUS_MARKS.get(statuses.get(node.id, ""), "")
-        lines.append(f"{lead}{text}{'  ' + mark if mark else ''}")
+        lines.append(f"{lead}{printable(text)}{'  ' + mark if mark else ''}")  # names from files reach terminals
         kids = node.children
         for i in reversed(range(len(kids))):
             last = i == len(kids) - 1

@@ -44,6 +44,11 @@ class Session:
             raise ValueError("a read-only session writes no files")
         return self.folder.file(relative)
 
+    def picture_path(self, stem: str, suffix: str = ".png") -> Path:
+        """Where a picture of the session goes (pictures/STEM.png), with its .dot recorded too."""
+        self.file(f"pictures/{stem}.dot")  # `pictures.render` writes the DOT text beside the image
+        return self.file(f"pictures/{stem}{suffix}")
+
     def close(self) -> None:
         """Close the journal and give the session up (idempotent)."""
         self.journal.close()

@@ -32,6 +32,12 @@ def test_text_tree_marks_last_run(phase1, registry):
     assert "1. [free arm]  ✓" in text and "2. [reach object]  ✗" in text
 
 
+def test_text_tree_prints_names_without_escape_sequences(phase1, registry):
+    # Issue 15: ANSI escape sequences in names reached the terminal raw.
+    text = text_tree(phase1.renamed("\x1b[2J\x1b]0;owned\x07pick\nplace"), registry)
+    assert text.splitlines()[0] == "? pick place" and "\x1b" not in text
+
+
 def test_dot_shapes_labels_and_colours(phase2, registry):
     reach = next(n for n in phase2.nodes() if n.skill == "ReachObjectWithArm")
     dot = to_dot(phase2, registry, {reach.id: "failure"}).to_string()

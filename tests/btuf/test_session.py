@@ -22,7 +22,9 @@ def test_a_fresh_replay_removes_only_its_own_earlier_files(tmp_path, registry):
     folder = tmp_path / "replay"
     with open_session(folder, fresh=True) as session:
         _teach(session, registry)
-        session.file("pictures/001-tree.png").write_bytes(b"png")
+        picture = session.picture_path("001-tree")
+        picture.write_bytes(b"png")
+        picture.with_suffix(".dot").write_text("digraph {}")
     (folder / "notes.txt").write_text("the operator's notes")
     with open_session(folder, fresh=True) as session:
         assert History.recover(session.journal, new_tree("t")).undo_depth == 0  # started from nothing

@@ -155,6 +155,7 @@ class Journal:
             pass
 
     def close(self) -> None:
+        """Close the file (idempotent); later appends are refused."""
         if self._fd is not None:
             fd, self._fd = self._fd, None
             os.close(fd)
@@ -187,6 +188,7 @@ class RepairReport:
 
     @property
     def changed(self) -> bool:
+        """Whether the journal was rewritten (and the original moved aside)."""
         return self.aside is not None
 
 

@@ -34,6 +34,7 @@ class SessionLock:
 
     @property
     def held(self) -> bool:
+        """True until `release()`."""
         return self._fd is not None
 
     def release(self) -> None:

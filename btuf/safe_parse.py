@@ -44,6 +44,7 @@ class _Refused(Exception):
 
 
 def looks_like_pickle(raw: bytes) -> bool:
+    """Whether `raw` starts like a Python pickle (which BTUF never opens)."""
     # Protocol 2+ starts with PROTO (0x80, version); protocols 0-1 with opcodes such as "(dp0" or "cos".
     return (len(raw) > 1 and raw[0] == 0x80 and raw[1] <= 5) or raw[:3] in (b"(dp", b"(lp", b"cco", b"cos", b"(i_")
 

@@ -36,6 +36,7 @@ class Session:
 
     @property
     def read_only(self) -> bool:
+        """A read-only session holds no lock and writes nothing."""
         return self.lock is None
 
     def file(self, relative: str) -> Path:

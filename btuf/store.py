@@ -84,6 +84,7 @@ class TreeStore:
         return sorted(p.stem.replace("-", " ") for p in self.folder.glob("*.yaml"))
 
     def version_path(self, name: str, n: int) -> Path:
+        """The file of version `n` before the current one (NAME.yaml.N)."""
         path = self.path_for(name)
         return path.with_name(f"{path.name}.{n}")
 

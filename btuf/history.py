@@ -78,6 +78,8 @@ class History:
 
     def commit(self, tree: Tree, label: str = "") -> Tree:
         """Make `tree` current as one undo step; anything redoable is dropped."""
+        # The label is the phrase as said; an undecodable input byte must not make the change unkeepable.
+        label = label.encode("utf-8", "replace").decode("utf-8")
         if self._journal is not None:
             check_storable(tree)  # never journal what could not be read back
             self._journal.append({"op": "commit", "label": label, "tree": tree_to_dict(tree)})

@@ -238,6 +238,14 @@ def test_a_tree_that_could_not_be_read_back_is_never_journaled(tmp_path):
     assert len(Journal.open(path, read_only=True).records) == 1
 
 
+def test_a_phrase_with_an_undecodable_byte_is_still_kept(tmp_path):
+    path = tmp_path / "journal.jsonl"
+    history = History.recover(Journal.open(path), new_tree("t"))
+    history.apply([AddAction(SKILLS[0])], REGISTRY, "add free arm \udcff")  # stdin's surrogateescape
+    history.close()
+    assert step_skills(_reopen(path).current) == SKILLS[:1]
+
+
 # -- the property: a kill at any byte loses no record that was written whole ---------------------
 
 

@@ -43,8 +43,10 @@ from btuf.registry import SkillRegistry
 from .commands import Phrase, apply_edits
 from .errors import LanguageError
 from .language.intents import (
-    Execute, Help, Intent, ListSkills, Load, New, No, Redo, Save, Show, Stop, Undo, Yes, intents_to_json, is_answer, is_edit,
+    Execute, Help, History as HistoryQuestion, Intent, ListSkills, Load, New, No, Redo, ResetScene, Save, Show, Stop,
+    Undo, Yes, intents_to_json, is_answer, is_edit,
 )
+from .language.reading import Reader, Situation
 from .language.understanding import Understanding, Understood
 from .runs import narrated_runner, outcome_reply, step_to_teach_before
 
@@ -98,6 +100,7 @@ class _Question:
     text: str
     on_yes: Callable[[Turn], None]
     resume: State  # the state to go back to once it is answered or dropped
+    pending: tuple[Intent, ...] = ()  # what "yes" does, when the question reads back a reading
 
 
 @dataclass(frozen=True)
@@ -127,6 +130,7 @@ class DialogueManager:
         if start is not None and self.restored == 0 and self.history.current != start:
             self.history.commit(start, "start")
         self.understanding = Understanding(registry, self.store.names())
+        self.reader = Reader(registry, self.store.names(), self.store)
         self._world = None
         self.state = State.EDITING
         self._question: _Question | None = None  # set exactly while ASKING
@@ -141,7 +145,7 @@ class DialogueManager:
         self.handlers: dict[type[Intent], Callable[[Any, Turn], None]] = {
             Undo: self._undo, Redo: self._redo, New: self._new, Save: self._save, Load: self._load, Show: self._show_tree,
             ListSkills: self._list_skills, Help: self._help, Yes: self._yes, No: self._no, Stop: self._stop,
-            Execute: self._execute,
+            Execute: self._execute, ResetScene: self._reset_scene, HistoryQuestion: self._what_changed,
         }
 
     # -- the public surface ---------------------------------------------------------------
@@ -194,10 +198,28 @@ class DialogueManager:
 
     # -- the states ------------------------------------------------------------------------
 
-    def _ask(self, text: str, on_yes: Callable[[Turn], None], turn: Turn) -> None:
+    def _ask(self, text: str, on_yes: Callable[[Turn], None], turn: Turn, pending: tuple[Intent, ...] = ()) -> None:
         resume = self._question.resume if self._question is not None else self.state
-        self._question, self.state = _Question(text, on_yes, resume), State.ASKING
+        self._question, self.state = _Question(text, on_yes, resume, pending), State.ASKING
         turn.replies.append(text)
+
+    def situation(self, running: bool = False) -> Situation:
+        """What the next input is read against: a failure waiting for its fix, a run, an open question."""
+        failed = None
+        if self.state is State.TEACHING or (self._question is not None and self._question.resume is State.TEACHING):
+            failed = self._failed_skill()
+        question = self._question
+        return Situation(failed_step=failed, running=running, asking=question is not None,
+                         pending=tuple(i.to_json() for i in question.pending) if question is not None else ())
+
+    def _failed_skill(self) -> str | None:
+        """The skill of the step the robot asked for help before (a chain is named by its first action)."""
+        if self._failure is None or self._failure.step is None:
+            return None
+        node = next((n for n in self.tree.nodes() if n.id == self._failure.step), None)
+        while node is not None and node.skill is None and node.children:
+            node = node.children[-1] if node.children[-1].skill is None or len(node.children) == 1 else node.children[0]
+        return node.skill if node is not None else None
 
     def _close_question(self) -> _Question | None:
         """The open question, which the input being handled answers or drops."""
@@ -215,7 +237,7 @@ class DialogueManager:
     # -- understanding ---------------------------------------------------------------------
 
     def _handle(self, said: str, turn: Turn) -> None:
-        parsed = self.understanding.parse(said, self.tree)
+        parsed = self.reader.read(said, self.tree, self.situation())
         question = self._close_question()
         if parsed.understood and question is not None and len(parsed.intents) == 1 and is_answer(parsed.intents[0]):
             turn.intents = parsed.intents
@@ -225,13 +247,19 @@ class DialogueManager:
                 turn.replies.append("OK, I left it as it was.")
             return
         if not parsed.understood:
-            self._not_understood(parsed, turn)
+            self._not_understood(parsed, turn, said)
             return
         turn.intents = parsed.intents
         self._act(parsed.intents, turn, said)
 
-    def _not_understood(self, parsed: Understood, turn: Turn) -> None:
-        if parsed.question:
+    def _not_understood(self, parsed: Understood, turn: Turn, said: str = "") -> None:
+        if parsed.pending:  # a reading outside the grammar: read back, done only on "yes"
+            pending = tuple(i for i in parsed.pending if not is_answer(i))  # "no, step 4": the corrected edit
+            self._ask(parsed.question or "Shall I?", lambda t: self._act_pending(pending, t, said), turn, pending)
+        elif parsed.question and not parsed.text.strip() or (parsed.question and not parsed.suggestions and not parsed.corrections
+                                                            and parsed.confidence == 0):
+            turn.replies.append(parsed.question)  # two meanings ("reset"): the person says which
+        elif parsed.question:
             suggestion = parsed.text
             self._ask(parsed.question, lambda t: self._act_on_text(suggestion, t), turn)
         elif parsed.problem:
@@ -239,6 +267,10 @@ class DialogueManager:
         else:
             tries = " or ".join(f"'{s}'" for s in parsed.suggestions[:3])
             turn.replies.append(f"Sorry, I did not understand that. You could say {tries}. Say 'help' for more.")
+
+    def _act_pending(self, intents: tuple[Intent, ...], turn: Turn, said: str) -> None:
+        turn.intents = list(intents)
+        self._act(list(intents), turn, said)
 
     def _act_on_text(self, text: str, turn: Turn) -> None:
         parsed = self.understanding.parse(text, self.tree)
@@ -312,6 +344,7 @@ class DialogueManager:
         path = self.store.save(self.tree, name)
         self.saved_as, self.unsaved = name, False
         self.understanding = Understanding(self.registry, self.store.names())  # the new name can be said
+        self.reader = Reader(self.registry, self.store.names(), self.store)
         turn.replies.append(f"Saved as '{name}' ({path}).")
 
     def _load(self, intent: Load, turn: Turn) -> None:
@@ -346,6 +379,22 @@ class DialogueManager:
 
     def _stop(self, intent: Stop, turn: Turn) -> None:
         turn.replies.append("Nothing is running.")
+
+    def _what_changed(self, intent: HistoryQuestion, turn: Turn) -> None:
+        from btuf import TeachingHistory
+
+        journal = getattr(self.history, "_journal", None)
+        changes = TeachingHistory.from_records(journal.records if journal is not None else [], self.registry).last(3)
+        if not changes:
+            turn.replies.append("Nothing has been changed in this session yet.")
+            return
+        lines = [" ".join(change.describe()) for change in changes]
+        turn.replies.append("The last changes: " + " ".join(f"{n}. {line}" for n, line in enumerate(lines, 1)))
+
+    def _reset_scene(self, intent: ResetScene, turn: Turn) -> None:
+        if self._world is not None and hasattr(self._world, "reset"):
+            self._world.reset()
+        turn.replies.append("I put the scene back as it was at the start; the task is unchanged.")
 
     # -- running -----------------------------------------------------------------------------
 

@@ -168,6 +168,7 @@ def replay(manager: DialogueManager, lines: list[TranscriptLine], *,
 
 
 def means_stop(manager: DialogueManager, text: str) -> bool:
-    """The input is a plain "stop" (the one input that may interrupt a run)."""
-    parsed = manager.understanding.parse(text)
-    return parsed.understood and [i["intent"] for i in parsed.intents] == ["stop"]
+    """The input stops a run: any wording with a stop word ("halt", "hold on, stop the arm"), never refused."""
+    read = manager.reader.read(text, manager.tree, manager.situation(running=True))
+    intents = read.intents if read.understood else read.pending
+    return bool(intents) and intents[0].name == "stop"

@@ -157,7 +157,11 @@ def _position(words: list[str], m: Mentions, used: set[int]) -> tuple[Intent | N
     if _has(words, _END):
         return None, True, False, anchors
     if _has(words, _START):
-        return {"index": 1}, True, True, anchors
+        # "do it first" is relative to what failed; "at the start" names the place
+        relative = _has(words, [("first",), ("firstly",), ("first", "of", "all"), ("beforehand",)]) is not None and \
+            _has(words, [("at", "the", "start"), ("at", "the", "beginning"), ("to", "the", "start"), ("to", "the", "top"),
+                         ("at", "the", "top"), ("to", "the", "beginning"), ("at", "the", "front")]) is None
+        return {"index": 1}, True, relative, anchors
     return None, False, False, anchors
 
 
@@ -598,6 +602,9 @@ def tidy(reader, intents: list[Intent], tree: Tree | None, situation) -> list[In
                     needer = _needed_by(reader, intent["condition"], tree)
                     if needer:
                         at = {"before": needer}
+            if at is not None and previous is not None and previous.get("at") == at and "index" in at and \
+                    previous["intent"] == "add_action" and kind == "add_action":
+                at = {"index": at["index"] + 1}  # "add A and B at position 5": B goes after A
             intent["at"] = at
         if failed and kind == "add_action" and intent.get("skill") == failed and out and intent.get("at") == {"before": failed}:
             continue  # "remove the block, then you can reach": the reach is the step that failed, already there

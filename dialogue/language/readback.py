@@ -88,9 +88,37 @@ def _one(intent: Intent, registry: SkillRegistry, tree: Tree | None) -> str:
     }.get(kind, kind.replace("_", " "))
 
 
+def _grouped(intents: list[Intent], registry: SkillRegistry, tree: Tree | None) -> list[str]:
+    """Steps added one after another are said once: "add 'free arm', 'reach object' and 'grasp object' at the end"."""
+    parts: list[str] = []
+    run: list[Intent] = []
+
+    def flush() -> None:
+        if len(run) >= 2:
+            names = [f"'{registry.name(i['skill'])}'" for i in run]
+            parts.append(f"add {', '.join(names[:-1])} and {names[-1]} {_where(run[0].get('at'), registry, tree)}")
+        elif run:
+            parts.append(_one(run[0], registry, tree))
+        run.clear()
+
+    for intent in intents:
+        follows = run and intent["intent"] == "add_action" and intent.get("at") in (None, run[0].get("at")) and \
+            (run[0].get("at") is None or "before" in run[0].get("at"))
+        if intent["intent"] == "add_action" and (not run or follows):
+            run.append(intent)
+            continue
+        flush()
+        if intent["intent"] == "add_action":
+            run.append(intent)
+        else:
+            parts.append(_one(intent, registry, tree))
+    flush()
+    return parts
+
+
 def read_back(intents: list[Intent], registry: SkillRegistry, tree: Tree | None = None) -> str:
     """ "I'll add 'grasp object' at the end, then run the task." """
-    parts = [_one(i, registry, tree) for i in intents]
+    parts = _grouped(intents, registry, tree)
     return "I'll " + (", then ".join(parts) if len(parts) < 3 else ", ".join(parts[:-1]) + " and then " + parts[-1]) + "."
 
 

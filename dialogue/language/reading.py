@@ -25,7 +25,7 @@ from btuf.store import slug
 from .intents import Intent, intent_from_json, is_edit
 from .readback import read_back
 from .tolerant import Reading, Situation, TolerantReader
-from .understanding import Understanding, Understood
+from .understanding import Understanding, Understood, closest
 from .words import tokens
 
 __all__ = ["Reader", "Situation"]
@@ -39,6 +39,7 @@ AMBIGUOUS = {
     ("start", "again"): "Do you want to run the task again, start a new task, or put the scene back? "
                         "Say 'try again', 'new task' or 'reset the scene'.",
 }
+NAME_CUTOFF = 80  # a saved name at least this close to what was said is asked about, never loaded unasked
 _QUIET = {"please", "ok", "okay", "right", "now", "lets", "let", "us", "dear", "um", "so", "well", "can", "you", "could",
           "we", "just", "the", "i", "want", "to", "would", "like"}
 
@@ -67,25 +68,44 @@ class Reader:
         if parsed.understood:
             problem = self._problem(parsed, tree)
             if problem:
-                return Understood(False, text=parsed.text, problem=problem, suggestions=[])
+                return problem
             corrected = bool(parsed.corrections) and list(tolerant.intents) != [i.to_json() for i in parsed.intents]
-            if tolerant.intents and (corrected or self._differs(parsed, tolerant, situation) or self._refused(parsed, tree)):
+            refused = self._refused(parsed, tree) and self._takes(tolerant, tree)
+            if tolerant.intents and (corrected or self._differs(parsed, tolerant, situation) or refused):
                 return self._from_reading(tolerant, text, tree)
             return self._situated(parsed, situation)
+        if parsed.question and tolerant.intents:
+            suggested = self._situated(self.understanding.parse(parsed.text, tree), situation)
+            if suggested.understood and [i.to_json() for i in suggested.intents] == list(tolerant.intents):
+                return replace(parsed, pending=list(suggested.intents))  # "add reech objct": "Did you mean 'add reach object'?"
         if tolerant.intents:
             return self._from_reading(tolerant, text, tree)
         return parsed
 
     # -- checks on a grammar reading -------------------------------------------------------
 
-    def _problem(self, parsed: Understood, tree: Tree | None) -> str | None:
-        """A reading that cannot mean what it says: a name that is not saved, a step that is not there."""
+    def _problem(self, parsed: Understood, tree: Tree | None) -> Understood | None:
+        """A reading that cannot mean what it says: a saved name that is not saved (close ones are asked about)."""
         saved = {slug(n): n for n in self.names}
-        for intent in parsed.intents:
-            if intent.name in ("load", "add_alternative") and slug(intent.tree_name) not in saved:
-                listed = ", ".join(f"'{n}'" for n in self.names) or "none yet"
-                return f"There is no saved task called '{intent.tree_name}'. Saved tasks: {listed}."
+        for k, intent in enumerate(parsed.intents):
+            if intent.name not in ("load", "add_alternative") or slug(intent.tree_name) in saved:
+                continue
+            if not self.names:
+                return Understood(False, text=parsed.text, problem="There are no saved trees yet.", suggestions=[])
+            close = closest(intent.tree_name, list(self.names), NAME_CUTOFF, limit=1)
+            said = f"There is no saved tree called '{intent.tree_name}'."
+            if close:
+                meant = [*parsed.intents[:k], intent_from_json({**intent.to_json(), "name": close[0].text}), *parsed.intents[k + 1:]]
+                return Understood(False, text=parsed.text, pending=meant, suggestions=[],
+                                  question=f"{said} Did you mean '{close[0].text}'?")
+            listed = ", ".join(f"'{n}'" for n in self.names)
+            return Understood(False, text=parsed.text, problem=f"{said} Saved trees: {listed}.", suggestions=[])
         return None
+
+    def _takes(self, reading: Reading, tree: Tree | None) -> bool:
+        """The tolerant reading's edits can be made (else the grammar's refusal says more)."""
+        edits = [intent_from_json(i) for i in reading.intents if i["intent"] in ("add_action", "add_condition", "add_chain", "remove", "move")]
+        return tree is None or not edits or can_apply(tree, edits, self.registry, self.store)
 
     @staticmethod
     def _situated(parsed: Understood, situation: Situation) -> Understood:

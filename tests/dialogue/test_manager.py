@@ -115,8 +115,10 @@ def test_unknown_saved_tree_is_a_message(tmp_path):
     manager.handle("add free arm")
     manager.handle("save as kitchen round")
     assert manager.handle("load garden tour").reply == "There is no saved tree called 'garden tour'. Saved trees: 'kitchen round'."
-    assert manager.handle("load kitchen rund").reply in ("Loaded 'kitchen round'.",
-                                                          "The tree has changes that are not saved. Load 'kitchen round' anyway?")
+    # a name close to a saved one is asked about, never loaded by a loose match (issue 14)
+    assert manager.handle("load kitchen rund").reply == "There is no saved tree called 'kitchen rund'. Did you mean 'kitchen round'?"
+    assert manager.handle("yes").reply in ("Loaded 'kitchen round'.",
+                                           "The tree has changes that are not saved. Load 'kitchen round' anyway?")
 
 
 def test_no_robot_is_said_plainly(tmp_path):

@@ -29,6 +29,8 @@ def narrated_runner(tree: Tree, registry: SkillRegistry, world: Any, narrate: Ca
             node = runner.model[node_id]
             if status != "not ticked" and node.kind is Kind.ACTION and node_id not in announced:
                 announced.add(node_id)
+                if names.get(node_id, "").endswith("reset"):
+                    continue  # the resets are the tree's own, not taught steps: said after a failure they confuse
                 narrate(f"{names.get(node_id, node_id).capitalize()}: {registry.name(node.skill)}.")
         if should_stop():
             runner.stop()

@@ -101,7 +101,7 @@ skills:
     description: Return the arm to its idle pose.
     lexicon:
       verbs: [reset, go to idle, idle, go home, return home, return to rest, go to rest, park]
-      nouns: [rest position, resting position, rest pose, resting pose, idle position, idle pose, home position, starting position, start position, neutral position, idle resting position, reset step, reset, resetting, idle, home]
+      nouns: [rest step, rest position, resting position, rest pose, resting pose, idle position, idle pose, home position, starting position, start position, neutral position, idle resting position, reset step, reset, resetting, idle, home]
       acts_on: arm
   - id: ObstacleRemoved
     kind: condition

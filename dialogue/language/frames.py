@@ -38,7 +38,7 @@ _START = [("at", "the", "start"), ("at", "the", "beginning"), ("to", "the", "top
           ("at", "the", "front"), ("to", "the", "start"), ("to", "the", "beginning"), ("to", "the", "front"),
           ("first", "of", "all"), ("firstly",), ("first",), ("beginning",), ("start",)]
 _END = [("at", "the", "end"), ("to", "the", "end"), ("to", "the", "bottom"), ("at", "the", "bottom"), ("lastly",),
-        ("finally",), ("last",), ("end",)]
+        ("finally",), ("as", "the", "last", "step"), ("at", "last"), ("end",)]
 _INDEX_LEADS = {"at", "in", "as", "into", "to", "on", "for"}
 _INDEX_WORDS = {"position", "step", "place", "number", "spot", "slot", "pos"}
 

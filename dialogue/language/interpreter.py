@@ -113,11 +113,32 @@ class Interpreter:
             at = self.position(where.child("position")) if where.child("position") else self._index_or_end(where)
         else:
             at = self.position(where)
+        at = self._moved_next_to_step(where, at)
         verb = match.words[0]
         if verb in ("put", "place") and isinstance(target, SkillName) and not self._in_tree(target.skill):
             # "put lift object before inspect object": a step not in the tree yet is inserted, not moved.
             return self._placed([target.skill], at)
         return [Move(target, at)]
+
+    def _moved_next_to_step(self, where: Match | None, at: Position | None) -> Position | None:
+        """ "move step 2 after step 3": after the step that is step 3 now, whose number changes once step 2 leaves."""
+        position = where.child("position") if where is not None and where.rule == "position_or_index" else where
+        if position is None or self.tree is None or not isinstance(at, AtIndex):
+            return at
+        kind = position.children[0]
+        if kind.rule not in ("before", "after") or kind.child("target").children[0].rule != "step_target":
+            return at
+        number = _number(kind.child("target").children[0])
+        if len(number) != 1:
+            return at
+        try:
+            steps = steps_node(behaviours(self.tree)[0]).children
+        except Exception:  # no guided structure: the number stands
+            return at
+        if not 1 <= number[0] <= len(steps) or steps[number[0] - 1].skill is None:
+            return at
+        skill = steps[number[0] - 1].skill
+        return AfterSkill(skill) if kind.rule == "after" else BeforeSkill(skill)
 
     def _index_or_end(self, match: Match) -> Position | None:
         if match.words and match.words[-1] in ("end",):

@@ -20,7 +20,8 @@ from .words import ORDINALS, forms, number_at
 __all__ = ["Lexicons", "Mentions", "Found"]
 
 # Words that may stand between a verb and its particle: "pick it up", "push the box aside".
-_GAP_WORDS = {"it", "them", "him", "her", "proper", "good", "quick", "close", "closer", "careful", "itself", "the", "a", "an", "this", "that", "your", "its", "my", "our", "little", "bit", "one",
+_GAP_WORDS = {"it", "them", "him", "her", "proper", "good", "quick", "close", "closer", "careful", "itself", "that", "this",
+              "blue", "orange", "red", "small", "big", "the", "a", "an", "this", "that", "your", "its", "my", "our", "little", "bit", "one",
               "back", "up", "all", "way", "properly", "carefully", "gently", "again", "slowly"}
 NEGATIONS = {"not", "no", "never", "nt", "without"}
 PRONOUNS_OF_THINGS = {"it", "them", "him", "her"}
@@ -97,7 +98,7 @@ class Lexicons:
         self.alone.sort(key=lambda a: -len(a[0]))
 
     def vocabulary(self) -> set[str]:
-        words: set[str] = set(self.thing_words)
+        words: set[str] = set(self.thing_words) | {w for phrase, _ in self.thing_phrases for w in phrase}
         for rest, first, _ in self.verbs:
             words.update(rest)
             words.update(first)
@@ -268,10 +269,15 @@ class Lexicons:
             return None
 
         best = None
-        for match in sorted(matches, key=lambda m: (-m[1], -m[0])):
+        refused: set[str] = set()  # skills whose verb here acts on the wrong thing: their noun is not meant either
+        for match in sorted(matches, key=lambda m: (m[3] != "verb", -m[1], -m[0])):
             end, specificity, skill, how = match
             wanted = self.acts_on.get(skill, "")
             said = thing_after(end) if how == "verb" else None
+            if how == "noun" and skill in refused:
+                continue
+            if wanted and said and said not in (wanted, "it"):
+                refused.add(skill)
             if wanted and said and said not in (wanted, "it"):
                 continue
             if wanted == "obstacle" and specificity == 1 and said not in ("obstacle", "it"):

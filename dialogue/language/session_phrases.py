@@ -58,7 +58,7 @@ _PHRASES: dict[str, list[str]] = {
                 "lets see", "execute", "execute it", "start it", "start the task", "do it", "do the task",
                 "do it again", "give it a go", "give it a try", "give it a whirl", "give it a shot", "have a go",
                 "have another go", "another go", "test it", "test", "test the task", "perform", "perform the task",
-                "go on then", "carry on", "carry on with the rest", "do the rest", "the rest", "resume", "continue",
+                "go on then", "carry on", "carry on with the rest", "resume", "continue",
                 "give it a burl", "have a crack", "have another crack", "give it a crack", "another crack", "have a burl",
                 "give it another go", "give it another try", "have another try",
                 "keep going", "proceed", "finish the task", "finish it", "off we go", "have a try", "try it again now", "begin", "let it run", "run again",
@@ -205,7 +205,8 @@ class SessionPhrases:
         said = set(words)
         if not said & _ASKING and not said & {"skills", "commands", "help", "lost", "confused", "options", "abilities"}:
             return None
-        if said & {"remove", "delete", "add", "insert", "move", "swap", "put", "take", "drop", "write", "make"}:
+        if said & {"remove", "delete", "add", "insert", "move", "swap", "put", "take", "drop", "write", "make"} and \
+                words[0] not in ("what", "which", "wat", "wot", "did", "have", "last"):
             return None  # an order with a question word in it ("remove step four from the list")
         for name, one, other in _KEYWORDS:
             if said & one and (not other or said & other):
@@ -265,7 +266,7 @@ class SessionPhrases:
 
 
 _ASKING = {"what", "which", "wat", "wot", "whats", "did", "have", "how", "remind", "tell", "summarize", "summarise",
-           "review", "recap", "list", "any", "where"}
+           "review", "recap", "list", "any", "where", "last"}
 _KEYWORDS: list[tuple[str, set[str], set[str]]] = [
     # (command, words of which one must be said, words of which one must also be said; empty: none needed)
     ("history", {"change", "changed", "changes", "chnages", "learn", "learned", "learnt", "learning", "added", "add",

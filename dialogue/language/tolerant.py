@@ -183,7 +183,8 @@ class TolerantReader:
                          ("and", "thereafter"), ("and", "afterwards")):
                 clauses.append([])
                 i += 1
-            elif two in (("so", "that"), ("so", "i"), ("so", "we"), ("so", "it"), ("so", "you")) and clauses[-1]:
+            elif (two in (("so", "i"), ("so", "we"), ("so", "you")) or (two == ("so", "that") and i + 2 < len(words)
+                                                                          and words[i + 2] in ("i", "we", "you"))) and clauses[-1]:
                 break  # "... so that I can see it": why, not what; the rest of the line is not a command
             elif word == "and" and _GOAL_START.match(" ".join(words[i + 1:i + 5])):
                 clauses.append([])  # "... put it back and it is done when it is back": a goal starts
@@ -217,6 +218,8 @@ class TolerantReader:
         command = None if checking or frames.states_goal(self, words) else self.session.command(words, situation.saved)
         if command is not None:
             intents, rest = command
+            if rest and self._foreign(rest) and not self._has_content(rest):
+                return None  # "help me write my assignment": not the session's help
             again = self.session.command(rest, situation.saved, phrases_only=True) if rest else None
             if again is not None and not self._has_content(rest):
                 same = [i["intent"] for i in again[0]] == [i["intent"] for i in intents]

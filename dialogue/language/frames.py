@@ -31,7 +31,8 @@ _REMOVE = [("get", "rid", "of"), ("take", "out"), ("leave", "out"), ("cut", "out
            ("no", "need", "for"), ("no", "need", "to"), ("not", "need"), ("need", "not"), ("remove",), ("delete",),
            ("drop",), ("skip",), ("erase",), ("scrap",), ("kill",), ("lose",), ("ditch",), ("cut",), ("without",),
            ("take", "away"), ("forget",), ("bin",), ("do", "not", "want"), ("not", "want"), ("no", "more")]
-_MOVE = {"move", "shift", "swap", "switch", "swop", "exchange", "reorder", "rearrange"}
+_MOVE = {"move", "shift", "swap", "switch", "swop", "exchange", "reorder", "rearrange", "bump", "relocate", "shunt",
+         "reposition"}
 _BEFORE = [("in", "front", "of"), ("ahead", "of"), ("prior", "to"), ("earlier", "than"), ("before",)]
 _AFTER = [("right", "after"), ("just", "after"), ("later", "than"), ("following",), ("behind",), ("after",)]
 _START = [("at", "the", "start"), ("at", "the", "beginning"), ("to", "the", "top"), ("at", "the", "top"), ("up", "top"), ("to", "begin", "with"), ("to", "start", "with"),

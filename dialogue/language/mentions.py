@@ -23,6 +23,7 @@ __all__ = ["Lexicons", "Mentions", "Found"]
 _GAP_WORDS = {"it", "them", "him", "her", "proper", "good", "quick", "close", "closer", "careful", "itself", "that", "this",
               "blue", "orange", "red", "small", "big", "the", "a", "an", "this", "that", "your", "its", "my", "our", "little", "bit", "one",
               "back", "up", "all", "way", "properly", "carefully", "gently", "again", "slowly"}
+_LIGHT_VERBS = {"go", "goes", "going", "went", "do", "does", "doing", "make", "have", "get", "come", "return", "move", "head"}
 NEGATIONS = {"not", "no", "never", "nt", "without"}
 PRONOUNS_OF_THINGS = {"it", "them", "him", "her"}
 
@@ -156,7 +157,8 @@ class Lexicons:
         found.conditions.sort(key=lambda f: f.start)
         # "go to the rest position", "do the lifting": a light verb before the noun of another step
         found.actions[:] = [f for k, f in enumerate(found.actions)
-                            if not (f.how == "verb" and k + 1 < len(found.actions) and found.actions[k + 1].how == "noun"
+                            if not (f.how == "verb" and words[f.start] in _LIGHT_VERBS and k + 1 < len(found.actions)
+                                    and found.actions[k + 1].how == "noun"
                                     and found.actions[k + 1].start - f.end <= 2 and found.actions[k + 1].what != f.what)]
         return found
 

@@ -34,7 +34,7 @@ from btuf.registry import SkillRegistry
 from . import frames
 from .mentions import Lexicons
 from .session_phrases import SessionPhrases
-from .words import ORDINALS, Corrector, tokens
+from .words import NUMBERS, ORDINALS, Corrector, tokens
 
 __all__ = ["Situation", "Reading", "TolerantReader"]
 
@@ -89,7 +89,7 @@ class TolerantReader:
         self.registry = registry
         self.lexicons = Lexicons(registry)
         self.session = SessionPhrases()
-        known = set(_FILLERS) | _STOP_WORDS | {w for p in _STOP_PAIRS for w in p} | frames.VOCABULARY | self.session.vocabulary() | set(ORDINALS)
+        known = set(_FILLERS) | _STOP_WORDS | {w for p in _STOP_PAIRS for w in p} | frames.VOCABULARY | set(NUMBERS) | self.session.vocabulary() | set(ORDINALS)
         known |= {"table", "step", "steps", "when", "is", "are", "was", "the", "of", "not", "otherwise", "else"}
         self.corrector = Corrector(self.lexicons.vocabulary() | known, known=_COMMON_WORDS)
         self.domain = self.lexicons.vocabulary() | known
@@ -240,6 +240,9 @@ class TolerantReader:
         A word that is neither BTUF's nor glue, where the clause puts a thing
         (after "on", "at", "over", "into" ...) or where a verb's object goes.
         """
+        for i, word in enumerate(words[:-1]):
+            if word in ("my", "his", "her", "their", "mums", "moms", "dads") and words[i + 1] not in _MINE:
+                return True  # "put my hand in the gripper", "lift her arm": someone's body or things, not the task's
         foreign = set(self._foreign(words))
         if not foreign:
             return False
@@ -297,6 +300,8 @@ def rest_is_first(words: list[str], rest: list[str]) -> bool:
     return bool(rest) and words[:len(rest)] == rest
 
 
+_MINE = {"task", "tasks", "tree", "steps", "step", "changes", "change", "instructions", "mistake", "fault", "last",
+         "list", "cup", "mug", "object", "first", "fix", "own", "way", "plan", "question", "answer"}
 _PLACES = {"on", "onto", "at", "over", "into", "in", "under", "to", "for", "of", "with", "towards", "near", "beside", "behind"}
 
 # Everyday words that glue a sentence together; a clause made of these and BTUF's words is about the task.

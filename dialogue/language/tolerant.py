@@ -164,6 +164,8 @@ class TolerantReader:
             return False
         if situation.running:
             return True
+        if self.lexicons.read(words).actions and not said & _STOP_WORDS:
+            return False  # "hold up the cup" while nothing runs is an order
         # "you can stop once it's back on the table" is a goal, said while nothing runs.
         if said & {"stop", "stops", "finish", "end"} and said & {"when", "once", "after", "as", "until"}:
             mentions = self.lexicons.read(words)

@@ -14,7 +14,7 @@ from .corpus import measure
 
 # What the language reaches on the corpora it was built against (DESIGN.md §5); a change that reads
 # fewer of them as meant, or any more of them wrongly, fails here.
-TUNED = {"caregivers": 0.87, "caregivers_more": 0.85}
+TUNED = {"caregivers": 0.88, "caregivers_more": 0.88}
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +37,9 @@ def test_every_stop_is_a_stop(results):
     for name, result in results.items():
         for line, reading, _ in result.lines:
             if line.category == "stop" and line.context == "running":
-                assert reading.intents[:1] == ('{"intent": "stop"}',) and reading.kind == "applied", (name, line.text)
+                # the stop is done at once; a command after it ("stop. then remove step 5") is asked about
+                assert reading.intents[:1] == ('{"intent": "stop"}',), (name, line.text)
+                assert reading.kind == "applied" or len(reading.intents) > 1, (name, line.text)
 
 
 def test_off_topic_requests_never_act(results):

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import assume, given, settings, strategies as st
 
 from btuf import new_tree
 from dialogue.language.reading import Reader, Situation
@@ -37,9 +37,13 @@ def test_every_order_made_from_the_lexicon_is_read_as_its_skill(order, polite, w
     verb, thing, skill = order
     words = THINGS.get(thing) or ["object"]
     said = verb if thing in ("", "arm") else (f"{verb} it" if it else f"{verb} the {words[which % len(words)]}")
+    command = READER.tolerant.session.command(said.split(), ())
+    assume(command is None or command[1])  # "go for it" is an idiom for "run it", said whole
     read = READER.read(polite + said, TREE)
     intents = read.intents if read.understood else read.pending
-    assert [i.to_json() for i in intents][:1] == [{"intent": "add_action", "skill": skill, "at": None}], said
+    # to pick something up is to grasp it, then lift it
+    expected = ["GraspObjectWithGripper", skill] if verb == "pick up" else [skill]
+    assert [i.to_json() for i in intents] == [{"intent": "add_action", "skill": s, "at": None} for s in expected], said
 
 
 COMMAND_AND_SKILL_WORDS = READER.tolerant.domain

@@ -260,8 +260,10 @@ class Lexicons:
         """The most specific phrase whose thing fits what the clause says it acts on."""
         def thing_after(end: int) -> str | None:
             for index, thing in found.things:
-                if end - 1 == index and index > i:
-                    return thing  # "close the gripper on": the phrase names its own thing
+                if i < index < end:
+                    if thing in ("table", "arm"):
+                        continue  # "set it on the table", "close the gripper on it": part of the phrase, not its object
+                    return thing  # "pick the cup up": the object between the verb and its particle
                 if thing == "table" and words[index - 1:index] in (["on"], ["the"]) and words[max(0, index - 2):index - 1] in (["on"], ["onto"], ["off"], ["from"], ["under"]):
                     continue  # "put it on the table": where, not what
                 if end <= index <= end + 2:

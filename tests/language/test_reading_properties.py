@@ -36,7 +36,14 @@ ORDERS = _orders()
 def test_every_order_made_from_the_lexicon_is_read_as_its_skill(order, polite, which, it):
     verb, thing, skill = order
     words = THINGS.get(thing) or ["object"]
-    said = verb if thing in ("", "arm") else (f"{verb} it" if it else f"{verb} the {words[which % len(words)]}")
+    said_thing = "it" if it else f"the {words[which % len(words)]}"
+    first, _, rest = verb.partition(" ")
+    if thing in ("", "arm"):
+        said = verb
+    elif " the " in f" {rest} ":  # "set the cup on the table": what, then where
+        said = f"{first} {said_thing} {rest}"
+    else:
+        said = f"{verb} {said_thing}"
     command = READER.tolerant.session.command(said.split(), ())
     assume(command is None or command[1])  # "go for it" is an idiom for "run it", said whole
     read = READER.read(polite + said, TREE)

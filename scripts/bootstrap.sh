@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Set up everything BTUF needs on a fresh machine: the Debian packages for
-# pictures (Graphviz), speech (espeak-ng, PortAudio) and enrolment (sphinxtrain), and a .venv with BTUF installed
+# pictures (Graphviz), speech (espeak-ng, PortAudio), enrolment (sphinxtrain) and the view's browser tests (chromium), and a .venv with BTUF installed
 # editable with its dev extras. Safe to run again: it only does what is missing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,13 +17,16 @@ command -v espeak-ng >/dev/null 2>&1 || missing+=(espeak-ng)
 command -v sphinx_fe >/dev/null 2>&1 || missing+=(sphinxbase-utils)
 command -v pocketsphinx_mdef_convert >/dev/null 2>&1 || missing+=(pocketsphinx)
 [ -x /usr/lib/sphinxtrain/bw ] || missing+=(sphinxtrain)
+# A headless browser and its driver, for the live view's browser tests; the view itself needs no browser here.
+command -v chromium >/dev/null 2>&1 || missing+=(chromium)
+command -v chromedriver >/dev/null 2>&1 || missing+=(chromium-driver)
 if [ ${#missing[@]} -gt 0 ]; then
   if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
     echo "bootstrap: installing ${missing[*]} from Debian"
     DEBIAN_FRONTEND=noninteractive apt-get update -qq >/dev/null
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >/dev/null
   else
-    echo "bootstrap: ${missing[*]} missing; BTUF works without them (no pictures, speech, microphone or enrolment)."
+    echo "bootstrap: ${missing[*]} missing; BTUF works without them (no pictures, speech, microphone, enrolment or browser tests)."
     echo "bootstrap: to get them, run: sudo apt-get install -y ${missing[*]}"
   fi
 fi

@@ -56,9 +56,12 @@ checkout, venv = Path(sys.argv[1]).resolve(), Path(sys.argv[2]).resolve()
 leaks = [p for p in sys.path if p and Path(p).resolve().is_relative_to(checkout)]
 assert not leaks, f"the checkout is on sys.path: {leaks}"
 assert not [f for f in sys.meta_path if "editable" in type(f).__module__.lower()], "an editable finder is installed"
-for name in ("btuf", "btuf_cli", "dialogue", "dialogue.language", "dialogue.speech", "skills", "grammars", "trees"):
+for name in ("btuf", "btuf_cli", "dialogue", "dialogue.language", "dialogue.speech", "skills", "view", "grammars", "trees"):
     where = Path(importlib.import_module(name).__file__).resolve()
     assert where.is_relative_to(venv), f"{name} comes from {where}"
+from importlib.resources import files
+for page in ("index.html", "app.js", "style.css"):  # the live view's page is package data
+    assert (files("view") / "page" / page).is_file(), f"the wheel lacks view/page/{page}"
 PY
 
 parsed=$("$venv/bin/btuf" parse "add reach object" --json) || fail "btuf parse exited $?"

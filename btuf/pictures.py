@@ -4,7 +4,11 @@ Symbols follow the thesis (Fig. 3.8): → sequence, ? fallback, ⇉ parallel,
 ¬ inverter; actions are boxes, conditions ovals. Leaves show the spoken name
 and their step number, so "remove step 3" is obvious from the picture.
 Colours show the last run: green succeeded, red failed, yellow running,
-white not ticked.
+white not ticked; a legend under the picture says so, in the words the live
+page uses (`LEGEND_SYMBOLS`, `LEGEND_COLOURS`). What a run's statuses are
+*shown* as is `shown_statuses`: the root takes the behaviour's outcome (the
+final reset makes the root itself succeed even when the task failed), and a
+step halted because the goal or check above it came true is shown as done.
 
 Pictures are drawn by piping DOT text through Graphviz into memory (pydot's
 own `create` leaves a temp folder behind when the process is killed) and
@@ -27,12 +31,27 @@ from .model import Kind, Node, Role, Tree
 from .registry import SkillRegistry
 from .safe_files import write_regular_file
 
-__all__ = ["SYMBOLS", "STATUS_COLOURS", "FORMATS", "node_label", "text_tree", "to_dot", "render", "Picture", "graphviz_available"]
+__all__ = ["SYMBOLS", "STATUS_COLOURS", "NOT_TICKED", "FORMATS", "LEGEND_SYMBOLS", "LEGEND_COLOURS", "node_label",
+           "shown_statuses", "text_tree", "to_dot", "render", "Picture", "graphviz_available"]
 
 SYMBOLS = {Kind.SEQUENCE: "→", Kind.FALLBACK: "?", Kind.PARALLEL: "⇉", Kind.INVERTER: "¬"}
 STATUS_MARKS = {"success": "✓", "failure": "✗", "running": "…"}
 STATUS_COLOURS = {"success": "#b7e4c7", "failure": "#f4a3a3", "running": "#ffe08a"}
 NOT_TICKED = "#ffffff"
+LEGEND_SYMBOLS = (
+    (SYMBOLS[Kind.SEQUENCE], "do these in order, until one fails"),
+    (SYMBOLS[Kind.FALLBACK], "try these in order, until one succeeds"),
+    (SYMBOLS[Kind.PARALLEL], "do these at the same time"),
+    (SYMBOLS[Kind.INVERTER], "the opposite of what is below"),
+    ("[ ]", "an action the arm does"),
+    ("( )", "a check of the world"),
+)
+LEGEND_COLOURS = (  # (status, colour, meaning)
+    ("success", STATUS_COLOURS["success"], "done"),
+    ("failure", STATUS_COLOURS["failure"], "failed"),
+    ("running", STATUS_COLOURS["running"], "doing it now"),
+    ("", NOT_TICKED, "not reached"),
+)
 FORMATS = ("png", "svg")  # what `render` writes (and a .dot beside it)
 GRAPHVIZ_SECONDS = 60  # a tree of MAX_NODES lays out in a few seconds; past this, something is wrong
 ROLE_CAPTIONS = {
@@ -91,10 +110,42 @@ def node_label(node: Node, address: str | None, registry: SkillRegistry | None =
     return f"{number} {_composite_text(node)}" if number else _composite_text(node)
 
 
+def shown_statuses(tree: Tree, statuses: Mapping[str, str] | None, outcome: str | None = None) -> dict[str, str]:
+    """The statuses a picture shows for a run: the root by the behaviour's outcome, halted-by-success steps as done.
+
+    `outcome` is the run report's ("success", "failure", "stopped"); without
+    it, the outcome is read from the behaviours' own statuses. Statuses of a
+    run still going (the root running) are shown as they are.
+    """
+    shown = dict(statuses or {})
+    if not shown:
+        return shown
+    root = tree.root
+    attempts = [c for c in root.children if c.role in (Role.BEHAVIOUR, Role.ALTERNATIVE)]
+    if outcome is None and attempts and shown.get(root.id) != "running":
+        seen = [shown.get(c.id, "") for c in attempts]
+        outcome = "success" if "success" in seen else "failure" if all(s == "failure" for s in seen) else None
+    if outcome in ("success", "failure"):
+        shown[root.id] = outcome
+    if outcome == "stopped" or shown.get(root.id) == "running":
+        return shown  # halted by the operator, or still going: running is the truth
+
+    def visit(node: Node, settled: bool) -> None:
+        if settled and shown.get(node.id) == "running":
+            shown[node.id] = "success"
+        succeeded_before = False
+        for child in node.children:
+            visit(child, settled or (node.kind is Kind.FALLBACK and succeeded_before))
+            succeeded_before = succeeded_before or shown.get(child.id) == "success"
+
+    visit(root, False)
+    return shown
+
+
 def text_tree(tree: Tree, registry: SkillRegistry | None = None, statuses: Mapping[str, str] | None = None) -> str:
     """A unicode tree for terminals, one node a line."""
     names = addresses(tree)
-    statuses = statuses or {}
+    statuses = shown_statuses(tree, statuses)
     lines: list[str] = []
     stack: list[tuple[Node, str, str]] = [(tree.root, "", "")]
     while stack:
@@ -120,10 +171,25 @@ def _dot_escape(text: str) -> str:
     return text.replace("\\", "\\\\").replace('"', '\\"')
 
 
-def to_dot(tree: Tree, registry: SkillRegistry | None = None, statuses: Mapping[str, str] | None = None) -> pydot.Dot:
-    """The tree as a pydot graph, top to bottom, children in order."""
+def _legend() -> pydot.Node:
+    """A table under the tree: what the symbols and the colours mean."""
+    rows = [f'<TR><TD ALIGN="LEFT" COLSPAN="2"><B>Legend</B></TD></TR>']
+    rows += [f'<TR><TD>{_html(symbol)}</TD><TD ALIGN="LEFT">{_html(meaning)}</TD></TR>' for symbol, meaning in LEGEND_SYMBOLS]
+    rows += [f'<TR><TD BGCOLOR="{colour}"> </TD><TD ALIGN="LEFT">{_html(meaning)}</TD></TR>'
+             for _status, colour, meaning in LEGEND_COLOURS]
+    table = '<TABLE BORDER="0" CELLBORDER="1" CELLSPACING="0" CELLPADDING="3">' + "".join(rows) + "</TABLE>"
+    return pydot.Node("btuf legend", label=f"<{table}>", shape="plaintext", style="", fontsize="10")
+
+
+def _html(text: str) -> str:
+    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+
+
+def to_dot(tree: Tree, registry: SkillRegistry | None = None, statuses: Mapping[str, str] | None = None,
+           *, outcome: str | None = None, legend: bool = True) -> pydot.Dot:
+    """The tree as a pydot graph, top to bottom, children in order, with the legend under it."""
     names = addresses(tree)
-    statuses = statuses or {}
+    statuses = shown_statuses(tree, statuses, outcome)
     graph = pydot.Dot(graph_type="digraph", rankdir="TB", ordering="out", nodesep="0.25", ranksep="0.4")
     graph.set_node_defaults(fontname="Helvetica", fontsize="11", style="filled", fillcolor=NOT_TICKED)
     graph.set_graph_defaults(label=f'"{_dot_escape(tree.name)}"', labelloc="t", fontname="Helvetica", fontsize="14")
@@ -143,6 +209,10 @@ def to_dot(tree: Tree, registry: SkillRegistry | None = None, statuses: Mapping[
         graph.add_node(pydot.Node(node.id, label=f'"{_dot_escape(label)}"', shape=shape, fillcolor=fill, **extra))
         for child in node.children:
             graph.add_edge(pydot.Edge(node.id, child.id, arrowhead="none"))
+    if legend:
+        below = pydot.Subgraph("legend_rank", rank="sink")
+        below.add_node(_legend())
+        graph.add_subgraph(below)
     return graph
 
 
@@ -159,7 +229,7 @@ _warned_missing = False
 
 
 def render(tree: Tree, path: str | Path, registry: SkillRegistry | None = None,
-           statuses: Mapping[str, str] | None = None) -> Picture:
+           statuses: Mapping[str, str] | None = None, outcome: str | None = None) -> Picture:
     """Write PATH (.png or .svg; no suffix means .png) and PATH's .dot beside it.
 
     Without Graphviz only the .dot is written, and `note` says — once per
@@ -175,7 +245,7 @@ def render(tree: Tree, path: str | Path, registry: SkillRegistry | None = None,
             f"BTUF draws pictures as {' or '.join('.' + f for f in FORMATS)}, not .{fmt}: give a name such as "
             f"{path.with_suffix('.png').name}."
         )
-    graph = to_dot(tree, registry, statuses)
+    graph = to_dot(tree, registry, statuses, outcome=outcome)
     dot_text = graph.to_string()
     dot_path = path.with_suffix(".dot")
     write_regular_file(dot_path, dot_text.encode("utf-8"))

@@ -14,35 +14,28 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 from btuf.guided import addresses
-from btuf.model import Kind, Node, Tree
-from btuf.pictures import STATUS_COLOURS, SYMBOLS, node_label
+from btuf.model import Node, Tree
+from btuf.pictures import LEGEND_COLOURS, LEGEND_SYMBOLS, node_label, shown_statuses
 from btuf.registry import SkillRegistry
 
 __all__ = ["LiveState", "tree_rows", "LEGEND"]
 
-# What the page's legend says; the same words as the pictures' legend.
+# What the page's legend says: the pictures' own legend, word for word.
 LEGEND = {
-    "symbols": [
-        {"symbol": SYMBOLS[Kind.SEQUENCE], "meaning": "do these in order, until one fails"},
-        {"symbol": SYMBOLS[Kind.FALLBACK], "meaning": "try these in order, until one succeeds"},
-        {"symbol": SYMBOLS[Kind.PARALLEL], "meaning": "do these at the same time"},
-        {"symbol": SYMBOLS[Kind.INVERTER], "meaning": "the opposite of what is below"},
-        {"symbol": "[ ]", "meaning": "an action the arm does"},
-        {"symbol": "( )", "meaning": "a check of the world"},
-    ],
-    "colours": [
-        {"status": "success", "colour": STATUS_COLOURS["success"], "meaning": "done"},
-        {"status": "failure", "colour": STATUS_COLOURS["failure"], "meaning": "failed"},
-        {"status": "running", "colour": STATUS_COLOURS["running"], "meaning": "doing it now"},
-        {"status": "", "colour": "#ffffff", "meaning": "not reached"},
-    ],
+    "symbols": [{"symbol": symbol, "meaning": meaning} for symbol, meaning in LEGEND_SYMBOLS],
+    "colours": [{"status": status, "colour": colour, "meaning": meaning} for status, colour, meaning in LEGEND_COLOURS],
 }
 
 
-def tree_rows(tree: Tree, registry: SkillRegistry | None, statuses: Mapping[str, str] | None = None) -> list[dict[str, Any]]:
-    """The tree as the page lists it: one row per node, in reading order, with its depth."""
+def tree_rows(tree: Tree, registry: SkillRegistry | None, statuses: Mapping[str, str] | None = None,
+              outcome: str | None = None) -> list[dict[str, Any]]:
+    """The tree as the page lists it: one row per node, in reading order, with its depth.
+
+    Statuses are shown as the pictures show them (`btuf.pictures.shown_statuses`):
+    the root by the run's outcome, steps halted by a goal that came true as done.
+    """
     names = addresses(tree)
-    statuses = statuses or {}
+    statuses = shown_statuses(tree, statuses, outcome or None)
     rows: list[dict[str, Any]] = []
 
     def visit(node: Node, depth: int) -> None:
@@ -90,10 +83,11 @@ class LiveState:
         with self._changed:
             self._tree = tree
             self._statuses = dict(statuses or {})
+            self._outcome = ""
             self._bump()
 
     def show_statuses(self, statuses: Mapping[str, str], outcome: str = "") -> None:
-        """Each node's status during or after a run ("success", "failure", "running")."""
+        """Each node's status during or after a run; `outcome` ("success", "failure", "stopped") once it ended."""
         with self._changed:
             self._statuses = dict(statuses)
             self._outcome = outcome
@@ -147,7 +141,7 @@ class LiveState:
             tree = self._tree
             data = {
                 "title": tree.name if tree is not None else self.title,
-                "rows": tree_rows(tree, self.registry, self._statuses) if tree is not None else [],
+                "rows": tree_rows(tree, self.registry, self._statuses, self._outcome) if tree is not None else [],
                 "dialogue": list(self._dialogue),
                 "failure": self._failure,
                 "outcome": self._outcome,

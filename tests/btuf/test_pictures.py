@@ -104,3 +104,63 @@ def test_no_temp_files_are_made(phase1, registry, tmp_path, monkeypatch):
     picture = render(phase1, tmp_path / "tree.svg", registry)
     assert picture.image.read_bytes().startswith(b"<?xml")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["tree.dot", "tree.svg"]
+
+
+# -- a run as the picture shows it: the legend, the root by the outcome, halted steps done ----------------
+
+
+def by_skill(tree, skill):
+    return next(n for n in tree.nodes() if n.skill == skill)
+
+
+def roles(tree):
+    from btuf.model import Role
+
+    return {role: next(n for n in tree.nodes() if n.role is role) for role in (Role.BEHAVIOUR, Role.GOAL, Role.STEPS)}
+
+
+def test_the_picture_has_the_legend_of_symbols_and_colours(phase1, registry):
+    from btuf.pictures import LEGEND_COLOURS, LEGEND_SYMBOLS
+
+    dot = to_dot(phase1, registry).to_string()
+    assert "Legend" in dot
+    for symbol, meaning in LEGEND_SYMBOLS:
+        assert meaning in dot
+    for status, colour, meaning in LEGEND_COLOURS:
+        assert f'BGCOLOR="{colour}"' in dot and meaning in dot
+    assert "Legend" not in to_dot(phase1, registry, legend=False).to_string()
+
+
+def test_a_failed_run_is_never_green_at_the_top(phase1, registry):
+    from btuf.model import Role
+
+    behaviour = roles(phase1)[Role.BEHAVIOUR]
+    reset = [n for n in phase1.root.children if n is not behaviour][0]
+    reach = by_skill(phase1, "ReachObjectWithArm")
+    # what the runner records: the reset catches the failure, so the root itself succeeded
+    statuses = {phase1.root.id: "success", behaviour.id: "failure", reach.id: "failure", reset.id: "success"}
+    dot = to_dot(phase1, registry, statuses).to_string()
+    assert f'{phase1.root.id} [label="? pick inspect place", shape=box, fillcolor="#f4a3a3"' in dot
+    assert text_tree(phase1, registry, statuses).splitlines()[0] == "? pick inspect place  ✗"
+    assert render_module.shown_statuses(phase1, statuses, "failure")[phase1.root.id] == "failure"
+    assert render_module.shown_statuses(phase1, {**statuses, behaviour.id: "success"})[phase1.root.id] == "success"
+
+
+def test_a_step_halted_because_the_goal_came_true_is_shown_done(phase1, registry):
+    from btuf.model import Role
+
+    parts = roles(phase1)
+    goal_check = parts[Role.GOAL].children[0]
+    place = by_skill(phase1, "PlaceObjectOnTable")
+    statuses = {phase1.root.id: "running", parts[Role.BEHAVIOUR].id: "success", parts[Role.GOAL].id: "success",
+                goal_check.id: "success", parts[Role.STEPS].id: "running", place.id: "running"}
+    shown = render_module.shown_statuses(phase1, statuses, "success")
+    assert shown[place.id] == shown[parts[Role.STEPS].id] == shown[phase1.root.id] == "success"
+    assert "6. [place object]  ✓" in text_tree(phase1, registry, {**statuses, phase1.root.id: "success"})
+
+
+def test_a_stopped_or_unfinished_run_keeps_running_as_running(phase1, registry):
+    place = by_skill(phase1, "PlaceObjectOnTable")
+    statuses = {phase1.root.id: "running", place.id: "running"}
+    assert render_module.shown_statuses(phase1, statuses) == statuses  # still going
+    assert render_module.shown_statuses(phase1, statuses, "stopped")[place.id] == "running"

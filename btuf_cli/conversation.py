@@ -16,6 +16,7 @@ import threading
 from pathlib import Path
 
 from .common import EXIT_OK, add_asr_options, add_store_option, add_world_options, data_dir, registry, store
+from .live import Watch, add_view_options
 
 
 
@@ -104,8 +105,10 @@ def _converse(args: argparse.Namespace, voice: bool) -> int:
         print(f"  {line}", file=out, flush=True)
         speaker.say(line)
 
+    skills = registry()
+    watch = Watch.from_args(args, skills, videos=None if args.no_video else session / "pictures")
     manager = open_session(SessionOptions(session, scenario=args.scenario, seed=args.seed, store=trees, gui=args.gui,
-                                          registry=registry(), narrate=say))
+                                          registry=skills, narrate=watch.narrating(say), observer=watch.observer))
     feed = InputFeed(lambda text: means_stop(manager, text))
     manager.should_stop = feed.stop_requested
     _setup_line_editing(data_dir() / "chat_history")
@@ -130,6 +133,7 @@ def _converse(args: argparse.Namespace, voice: bool) -> int:
     print(f"Scenario '{args.scenario}'. Saved trees: {trees.folder}. Session: {session}.")
     if speaker.note:
         print(f"({speaker.note})")
+    watch.begin(manager.tree)  # the page's address; Ctrl-D or 'quit' closes it with the session
     if manager.restored:
         say(f"Welcome back: I restored your last session ({manager.restored} changes).")
         print(manager.handle("show the tree").tree_text)
@@ -174,6 +178,7 @@ def _converse(args: argparse.Namespace, voice: bool) -> int:
             if turn.picture:
                 print(f"  (picture: {turn.picture})")
     finally:
+        watch.close()
         manager.close()
         speaker.close()
     return EXIT_OK
@@ -198,3 +203,6 @@ def _add_session_options(parser) -> None:
     add_store_option(parser, "folder for saved trees (default: your data folder)")
     parser.add_argument("--session", default="default", help="a session name; reopening it restores its tree")
     parser.add_argument("--quiet", action="store_true", help="do not speak the replies")
+    add_view_options(parser)
+    parser.add_argument("--no-video", action="store_true",
+                        help="do not save each run as an animated PNG beside the pictures (saves time on slow machines)")

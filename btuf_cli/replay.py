@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -11,6 +12,7 @@ from btuf import files
 
 from .common import (EXIT_ERROR, EXIT_FAILED, EXIT_OK, add_asr_options, add_store_option, add_world_options,
                      print_input, print_turn, registry, report_json, store)
+from .live import Watch, add_view_options
 
 
 def session_report(manager, result, tree_path: Path, transcript: str, scenario: str) -> dict[str, Any]:
@@ -38,11 +40,18 @@ def cmd_replay(args: argparse.Namespace) -> int:
     start = files.load(args.tree, skills) if args.tree else None
     session = Path(args.session) if args.session else Path("out") / "replay" / Path(args.transcript).stem
     echo = not args.json
+    watch = Watch.from_args(args, skills, out=sys.stderr if args.json else sys.stdout)
+    narrate = (lambda line: print(f"    {line}", flush=True)) if echo else None
     options = SessionOptions(session, scenario=args.scenario, seed=args.seed, store=store(args.store), start=start,
                              registry=skills, resume=args.resume, asr=args.asr, vosk_model=args.vosk_model,
-                             speaker=args.speaker, narrate=(lambda line: print(f"    {line}", flush=True)) if echo else None)
-    manager, result = run_transcript(args.transcript, options, on_input=print_input if echo else None,
-                                     on_turn=print_turn if echo else None)
+                             speaker=args.speaker, narrate=watch.narrating(narrate), observer=watch.observer)
+    watch.begin(start, "Press Enter to start the replay.")
+    try:
+        manager, result = run_transcript(args.transcript, options, on_input=print_input if echo else None,
+                                         on_turn=print_turn if echo else None)
+        watch.end("Press Enter to close the view.")
+    finally:
+        watch.close()
     tree_path = files.save(manager.tree, Path(args.out) if args.out else session / "final.yaml")
     report = session_report(manager, result, tree_path, args.transcript, args.scenario)
     if args.json:
@@ -96,6 +105,7 @@ def add_commands(commands) -> None:
     rep.add_argument("--resume", action="store_true", help="continue the session in --session (after a crash, say)")
     add_asr_options(rep)
     rep.add_argument("--check", action="store_true", help="check the '<' expected replies")
+    add_view_options(rep)
     rep.add_argument("--json", action="store_true", help="print the session report as JSON")
     rep.set_defaults(func=cmd_replay)
 

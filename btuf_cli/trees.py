@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 from btuf import BTUFError, files, text_tree
 
 from .common import EXIT_FAILED, EXIT_OK, add_world_options, draw, registry, report_json, report_picture
+from .live import add_view_options
 
 
 def cmd_check(args: argparse.Namespace) -> int:
@@ -34,12 +36,14 @@ def cmd_show(args: argparse.Namespace) -> int:
 def _account(tree, skills, report) -> str:
     """A readable account of one run: each step that ran, then the outcome."""
     from btuf.guided import addresses
+    from btuf.pictures import shown_statuses
 
     names = addresses(tree)
     marks = {"success": "done", "failure": "FAILED", "running": "interrupted"}
+    statuses = shown_statuses(tree, report.statuses, report.outcome)  # halted because the goal came true: done
     lines = []
     for node in tree.nodes():
-        status = report.statuses.get(node.id)
+        status = statuses.get(node.id)
         if node.is_leaf and node.kind.value == "action" and status in marks:
             lines.append(f"  {names.get(node.id, node.id):<12} {skills.name(node.skill):<26} {marks[status]}")
     if report.outcome == "success":
@@ -56,22 +60,36 @@ def _account(tree, skills, report) -> str:
 def cmd_run(args: argparse.Namespace) -> int:
     """Run a tree on the simulated arm and report what the behaviour did."""
     from btuf import Runner
+    from dialogue.observer import Observers
     from skills.world import SimWorld
+
+    from .live import LiveView, RunVideo, SceneCamera, announce_view, wait_for_enter
 
     skills = registry()
     tree = files.load(args.tree, skills)
     if args.runs < 1:
         raise BTUFError("--runs must be at least 1")
     reports = []
+    camera = SceneCamera()
+    video = RunVideo(args.video, camera=camera) if args.video else None
+    live = LiveView(skills, paced=not args.fast, camera=camera, title=tree.name).start() if args.view else None
+    watch = Observers(live, video)
     world = SimWorld(args.scenario, seed=args.seed, gui=args.gui)  # one world, kept between runs
     try:
+        if live is not None:
+            live.tree_changed(tree)
+            live.show_world(world)
+            announce_view(live, sys.stderr if args.json else sys.stdout)
+            wait_for_enter("Press Enter to start the run.", sys.stderr if args.json else sys.stdout)
         for number in range(1, args.runs + 1):
-            runner = Runner(tree, skills, context=world, world=world)
+            runner = Runner(tree, skills, context=world, world=world, on_tick=watch.run_ticked)
+            watch.run_started(runner)
             try:
                 report = runner.run()
             except KeyboardInterrupt:  # Ctrl-C is "stop": the arm freezes, the report says so
                 runner.stop()
                 report = runner.run()
+            watch.run_ended(runner, report)
             reports.append(report)
             if not args.json:
                 print(f"Run {number} of {args.runs} in the '{args.scenario}' scenario (seed {args.seed}):" if args.runs > 1
@@ -79,10 +97,18 @@ def cmd_run(args: argparse.Namespace) -> int:
                 print(_account(tree, skills, report))
                 if args.picture is not False:
                     out = Path(args.picture or f"out/run/{Path(args.tree).stem}-{number}.png")
-                    report_picture(draw(tree, out, skills, statuses=report.statuses))
+                    report_picture(draw(tree, out, skills, statuses=report.statuses, outcome=report.outcome))
             if report.outcome == "stopped":
                 break
+        if video is not None:
+            saved = video.save()
+            if saved is not None and not args.json:
+                print(f"Video: {saved} ({len(video.video)} frames, {video.fps:g} a second)")
+        if live is not None:
+            wait_for_enter("Press Enter to close the view.", sys.stderr if args.json else sys.stdout)
     finally:
+        if live is not None:
+            live.close()
         world.close()
     if args.json:
         data = [report_json(r) for r in reports]
@@ -111,4 +137,6 @@ def add_commands(commands) -> None:
     run.add_argument("--picture", nargs="?", const=None, default=None, metavar="FILE",
                      help="where to draw the tree coloured by the run (default: out/run/TREE-N.png)")
     run.add_argument("--no-picture", dest="picture", action="store_const", const=False, help="do not draw the tree")
+    run.add_argument("--video", metavar="FILE", help="save the run as an animated PNG (5 frames a simulated second)")
+    add_view_options(run)
     run.set_defaults(func=cmd_run)

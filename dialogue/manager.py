@@ -46,6 +46,7 @@ from .language.intents import (
     Execute, Help, Intent, ListSkills, Load, New, No, Redo, Save, Show, Stop, Undo, Yes, intents_to_json, is_answer, is_edit,
 )
 from .language.understanding import Understanding, Understood
+from .observer import SessionObserver
 from .runs import narrated_runner, outcome_reply, step_to_teach_before
 
 __all__ = ["DialogueManager", "Turn", "State"]
@@ -112,7 +113,7 @@ class DialogueManager:
     def __init__(self, registry: SkillRegistry, session_dir: str | Path, *, store: TreeStore | None = None,
                  world_factory: Callable[[], Any] | None = None, start: Tree | None = None,
                  narrate: Callable[[str], None] | None = None, should_stop: Callable[[], bool] | None = None,
-                 pictures: bool = True) -> None:
+                 pictures: bool = True, observer: SessionObserver | None = None) -> None:
         self.registry = registry
         self.session_dir = Path(session_dir)
         self.store = store or TreeStore()
@@ -120,6 +121,7 @@ class DialogueManager:
         self.narrate = narrate or (lambda line: None)
         self.should_stop = should_stop or (lambda: False)
         self.pictures = pictures
+        self.observer = observer or SessionObserver()  # the live view, when there is one
         self.session_dir.mkdir(parents=True, exist_ok=True)
         journal = Journal.open(self.session_dir / "journal.jsonl")
         self.restored = len([r for r in journal.records if r.get("op") != "start"])
@@ -159,6 +161,7 @@ class DialogueManager:
         """One operator input: understand it, act on it, and say what happened."""
         self.turns += 1
         turn = Turn(said)
+        self.observer.heard(said)
         try:
             self._handle(said, turn)
         except AmbiguousTarget as error:  # "'reach object' is at step 2 and step 5. Which one do you mean?"
@@ -168,6 +171,7 @@ class DialogueManager:
             turn.replies.append(error.message)
         if turn.changed:
             self.ac += 1
+        self.observer.replied(turn.replies)
         return turn
 
     def handle_heard(self, heard) -> Turn:
@@ -179,12 +183,14 @@ class DialogueManager:
         self.turns += 1
         turn = Turn(heard.heard or "(nothing heard)")
         turn.heard = heard.heard
+        self.observer.heard(turn.said)
         self._close_question()  # a new question, or none: what was asked before is dropped
         if heard.decision == "confirm":
             text = heard.text
             self._ask(f"Did you say '{text}'?", lambda t: self._act_on_text(text, t), turn)
         else:
             turn.replies.append("Sorry, I did not catch that. Could you say it again?")
+        self.observer.replied(turn.replies)
         return turn
 
     def close(self) -> None:
@@ -355,11 +361,14 @@ class DialogueManager:
             return
         if self._world is None:
             self._world = self.world_factory()
-        self.running = narrated_runner(self.tree, self.registry, self._world, self.narrate, self.should_stop)
+        runner = self.running = narrated_runner(self.tree, self.registry, self._world, self.narrate, self.should_stop,
+                                                on_tick=self.observer.run_ticked)
+        self.observer.run_started(runner)
         try:
             report = self.running.run()
         finally:
             self.running = None
+        self.observer.run_ended(runner, report)
         self.run_reports.append(report)
         turn.run_reports.append(report)
         if report.outcome == "success":
@@ -383,6 +392,8 @@ class DialogueManager:
     # -- showing -----------------------------------------------------------------------------
 
     def _show(self, turn: Turn, statuses: dict[str, str] | None = None, say: bool = False, run: bool = False) -> None:
+        if not run:  # a run's statuses reach the observer through run_ended
+            self.observer.tree_changed(self.tree)
         turn.tree_text = text_tree(self.tree, self.registry, statuses)
         if self.pictures:
             self._picture_count += 1

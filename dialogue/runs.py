@@ -19,8 +19,10 @@ __all__ = ["narrated_runner", "outcome_reply", "step_to_teach_before"]
 
 
 def narrated_runner(tree: Tree, registry: SkillRegistry, world: Any, narrate: Callable[[str], None],
-                    should_stop: Callable[[], bool]) -> Runner:
-    """A runner for `tree` that says each action as it starts, and stops between ticks when asked to."""
+                    should_stop: Callable[[], bool], on_tick: Callable[[Runner], None] | None = None) -> Runner:
+    """A runner for `tree` that says each action as it starts, and stops between ticks when asked to.
+
+    `on_tick(runner)` is called after each tick too (the session's observer)."""
     names = addresses(tree)
     announced: set[str] = set()
 
@@ -30,6 +32,8 @@ def narrated_runner(tree: Tree, registry: SkillRegistry, world: Any, narrate: Ca
             if status != "not ticked" and node.kind is Kind.ACTION and node_id not in announced:
                 announced.add(node_id)
                 narrate(f"{names.get(node_id, node_id).capitalize()}: {registry.name(node.skill)}.")
+        if on_tick is not None:
+            on_tick(runner)
         if should_stop():
             runner.stop()
 

@@ -22,6 +22,7 @@ from btuf.model import Tree
 from btuf.registry import SkillRegistry
 
 from .manager import DialogueManager, Turn
+from .observer import SessionObserver
 from .transcript import Replay, TranscriptLine, read_transcript, replay
 
 __all__ = ["SessionOptions", "world_factory", "open_session", "run_transcript", "speak_transcript"]
@@ -43,6 +44,7 @@ class SessionOptions:
     asr: str = "pocketsphinx"  # the recogniser for audio lines
     vosk_model: str | None = None  # a Vosk model folder, for asr="vosk"
     speaker: str | None = None  # an enrolled speaker's adapted model (btuf enrol)
+    observer: SessionObserver | None = None  # who watches the session (the live view); see dialogue.observer
 
 
 def world_factory(scenario: str, seed: int, gui: bool) -> Callable[[], Any]:
@@ -62,7 +64,7 @@ def open_session(options: SessionOptions) -> DialogueManager:
     store = options.store if options.store is not None else TreeStore()
     return DialogueManager(registry, Path(options.folder), store=store,
                            world_factory=world_factory(options.scenario, options.seed, options.gui),
-                           start=options.start, narrate=options.narrate)
+                           start=options.start, narrate=options.narrate, observer=options.observer)
 
 
 def _default_registry() -> SkillRegistry:

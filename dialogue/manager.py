@@ -43,7 +43,8 @@ from btuf.registry import SkillRegistry
 from .commands import Phrase, apply_edits
 from .errors import LanguageError
 from .language.intents import (
-    Execute, Help, Intent, ListSkills, Load, New, No, Redo, Save, Show, Stop, Undo, Yes, intents_to_json, is_answer, is_edit,
+    Execute, Export, Help, Intent, ListSkills, Load, New, No, Redo, Save, Show, Stop, Undo, Yes, intents_to_json, is_answer,
+    is_edit,
 )
 from .language.understanding import Understanding, Understood
 from .observer import SessionObserver
@@ -143,7 +144,7 @@ class DialogueManager:
         self.handlers: dict[type[Intent], Callable[[Any, Turn], None]] = {
             Undo: self._undo, Redo: self._redo, New: self._new, Save: self._save, Load: self._load, Show: self._show_tree,
             ListSkills: self._list_skills, Help: self._help, Yes: self._yes, No: self._no, Stop: self._stop,
-            Execute: self._execute,
+            Execute: self._execute, Export: self._export,
         }
 
     # -- the public surface ---------------------------------------------------------------
@@ -332,6 +333,14 @@ class DialogueManager:
             self._show(t)
 
         self._unsaved_guard(f"Load '{name}'", load, turn)
+
+    def _export(self, intent: Export, turn: Turn) -> None:
+        from btuf import to_xml, write_regular_file
+        from btuf.btcpp import tree_id
+
+        path = self.session_dir / "export" / f"{tree_id(self.tree.name)}.xml"
+        write_regular_file(path, to_xml(self.tree, self.registry).encode("utf-8"))
+        turn.replies.append(f"Exported the tree as BehaviorTree.CPP XML, which Groot2 opens: {path}.")
 
     def _show_tree(self, intent: Show, turn: Turn) -> None:
         self._show(turn, say=True)

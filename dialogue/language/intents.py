@@ -249,6 +249,12 @@ class Show(Intent):
     name = "show"
 
 
+class Export(Intent):
+    """Write the tree as BehaviorTree.CPP v4 XML, for BT.CPP and Groot2."""
+
+    name = "export"
+
+
 class ListSkills(Intent):
     name = "list_skills"
 
@@ -267,7 +273,7 @@ class No(Intent):
 
 INTENTS: tuple[type[Intent], ...] = (
     AddAction, AddCondition, AddChain, Remove, Move, AddAlternative, Undo, Redo, New, Save, Load, Execute, Stop, Show,
-    ListSkills, Help, Yes, No,
+    Export, ListSkills, Help, Yes, No,
 )
 
 # -- the classification, in one place -----------------------------------------------------------

@@ -15,7 +15,7 @@ from btuf.model import Tree
 from ..errors import LanguageError
 from .intents import (
     AddAction, AddAlternative, AddChain, AddCondition, AfterSkill, AlternativeNumber, AtIndex, BeforeSkill,
-    ConditionNumber, Execute, Help, Intent, LastStep, ListSkills, Load, Move, New, No, Position, Redo, Remove, Save,
+    ConditionNumber, Execute, Export, Help, Intent, LastStep, ListSkills, Load, Move, New, No, Position, Redo, Remove, Save,
     Show, SkillName, StepNumber, Stop, Target, Undo, Yes,
 )
 from .parser import Match
@@ -52,6 +52,7 @@ class Interpreter:
             "add_alternative": self.add_alternative, "remove": self.remove, "move": self.move,
             "undo": self.undo, "redo": self.redo, "new": self.new, "save": self.save, "load": self.load,
             "execute": lambda _: [Execute()], "stop": lambda _: [Stop()], "show": lambda _: [Show()],
+            "export": lambda _: [Export()],
             "list_skills": lambda _: [ListSkills()], "help": lambda _: [Help()], "yes": lambda _: [Yes()],
             "no": lambda _: [No()],
         }

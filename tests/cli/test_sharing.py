@@ -209,3 +209,19 @@ def test_skills_btcpp_models_is_a_models_file_groot2_imports(registry, tmp_path,
     assert declared == {spec.id for spec in registry}
     code, out, _ = run(capsys, "skills", "--btcpp-models")
     assert code == 0 and ET.fromstring(out).get("BTCPP_format") == "4"
+
+
+def test_export_the_tree_by_phrase_writes_xml_bt_cpp_loads(registry, tmp_path):
+    from btuf import from_xml
+    from dialogue.manager import DialogueManager
+
+    manager = DialogueManager(registry, tmp_path / "session", store=TreeStore(tmp_path / "store"), pictures=False)
+    manager.handle("the task is done when the object is placed on the table")
+    manager.handle("add free arm, reach object and grasp object")
+    turn = manager.handle("export the tree")
+    assert "BehaviorTree.CPP XML" in turn.reply and not turn.changed
+    path = Path(turn.reply.rsplit(": ", 1)[1].rstrip("."))
+    xml = path.read_text(encoding="utf-8")
+    assert from_xml(xml, registry) == manager.tree
+    if __import__("importlib").util.find_spec("behaviortreepy"):
+        bt_cpp_loads(xml)

@@ -128,7 +128,8 @@ def import_tree(path: str | Path, trees, skills: SkillRegistry, *, name: str | N
             raise BTUFError("Nothing was imported.")
     taken = trees.taken(tree.name)
     if taken is not None and not agreed(f"A tree called '{taken.existing}' is already saved ({taken.path}). Replace it?",
-                                        f"{taken.message} Nothing was imported; give --as NAME, or --force to replace it."):
+                                        f"{taken.message.removesuffix(' Replace it, or choose another name.')} "
+                                        "Nothing was imported: give --as NAME for another name, or --force to replace it."):
         raise BTUFError("Nothing was imported.")
     return trees.save(tree, tree.name, replace=taken is not None)
 

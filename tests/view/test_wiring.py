@@ -187,3 +187,19 @@ def _imports(folder: Path) -> set[str]:
 def test_the_dialogue_never_imports_the_view_and_the_view_only_the_core():
     assert "view" not in _imports(ROOT / "dialogue")
     assert _imports(ROOT / "view") & {"dialogue", "skills", "btuf_cli", "pybullet"} == set()
+
+
+def test_chat_with_view_prints_the_address_and_saves_a_video_per_run(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, XDG_DATA_HOME=str(tmp_path / "data"), HOME=str(tmp_path))
+    process = subprocess.run([sys.executable, "-m", "btuf_cli", "chat", "--quiet", "--view", "--store", str(tmp_path / "store"),
+                              "--session", "watched"], input="add free arm\nrun it\nquit\n", capture_output=True, text=True,
+                             env=env, cwd=ROOT, timeout=300)
+    assert process.returncode == 0, process.stderr
+    assert "View: http://127.0.0.1:" in process.stdout
+    videos = list((tmp_path / "data" / "btuf" / "sessions" / "watched" / "pictures").glob("run-*.apng"))
+    assert [v.name for v in videos] == ["run-001.apng"] and f"(video: {videos[0]})" in process.stdout
+    assert b"acTL" in videos[0].read_bytes()

@@ -23,7 +23,7 @@ skills:
     description: Move the arm out from under the table top into the free space above it.
     achieves: [not ArmBlockedByTable]
     lexicon:
-      verbs: [free, get out, come out, move out, pull out, bring out, take out, unstick, untuck, release, unfold, lift out, raise out, get clear, back out, get free]
+      verbs: [free, get out, come out, move out, pull out, bring out, take out, unstick, untuck, unfold, lift out, raise out, get clear, back out, get free]
       nouns: [freeing, free arm, free]
       acts_on: arm
   - id: ReachObjectWithArm

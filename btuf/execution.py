@@ -126,6 +126,11 @@ class RunReport:
     behaviour: str | None = None  # which behaviour succeeded: "main" or "alternative N"
     attempts: list[dict[str, Any]] = field(default_factory=list)  # behaviours that failed
     statuses: dict[str, str] = field(default_factory=dict)  # node id -> last status, for pictures
+    # The same tree run from the scenario's start in a second world, when this run started from a changed
+    # one (DESIGN.md §6): "success", "failure", or None when it was not checked.
+    fresh_outcome: str | None = None
+    fresh_failed_node: str | None = None
+    fresh_reason: str | None = None
 
     def to_json(self) -> dict[str, Any]:
         data = asdict(self)

@@ -10,7 +10,7 @@ so a session can always be reopened.
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Any, Mapping, Sequence
 
 from .edits import Applied, apply_all
 from .errors import HistoryError, JournalDamaged, TreeFileError
@@ -18,6 +18,7 @@ from .files import check_storable, tree_from_dict, tree_to_dict
 from .journal import Journal
 from .model import Tree
 from .registry import SkillRegistry
+from .teaching_history import run_record
 
 __all__ = ["History"]
 
@@ -81,13 +82,24 @@ class History:
     def redo_depth(self) -> int:
         return len(self._trees) - 1 - self._cursor
 
-    def commit(self, tree: Tree, label: str = "") -> Tree:
-        """Make `tree` current as one undo step; anything redoable is dropped."""
+    def commit(self, tree: Tree, label: str = "", details: Mapping[str, Any] | None = None) -> Tree:
+        """Make `tree` current as one undo step; anything redoable is dropped.
+
+        `details` are journaled with the change for the teaching history
+        (`btuf.teaching_history`: change, phrase, heard, via, canonical);
+        they cannot replace the record's op, label or tree.
+        """
         if self._journal is not None:
             check_storable(tree)  # never journal what could not be read back
-            self._journal.append({"op": "commit", "label": label, "tree": tree_to_dict(tree)})
+            extra = {k: v for k, v in (details or {}).items() if k not in ("op", "label", "tree") and v is not None}
+            self._journal.append({"op": "commit", **extra, "label": label, "tree": tree_to_dict(tree)})
         self._push(tree, label)
         return tree
+
+    def record_run(self, report: Any) -> None:
+        """Journal what a run did (`teaching_history.run_record`), so the history can tell which fix followed which failure."""
+        if self._journal is not None:
+            self._journal.append(run_record(report))
 
     def apply(self, edits: Sequence[object], registry: SkillRegistry, label: str = "") -> Applied:
         """Apply a phrase's edits all-or-nothing, as one undo step."""

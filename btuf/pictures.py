@@ -17,7 +17,7 @@ import shutil
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping
+from typing import AbstractSet, Mapping
 
 import pydot
 
@@ -120,8 +120,12 @@ def _dot_escape(text: str) -> str:
     return text.replace("\\", "\\\\").replace('"', '\\"')
 
 
-def to_dot(tree: Tree, registry: SkillRegistry | None = None, statuses: Mapping[str, str] | None = None) -> pydot.Dot:
-    """The tree as a pydot graph, top to bottom, children in order."""
+OUTLINE_COLOUR = "#1f5fbf"  # nodes a change added (`btuf history --picture N`)
+
+
+def to_dot(tree: Tree, registry: SkillRegistry | None = None, statuses: Mapping[str, str] | None = None,
+           outlined: AbstractSet[str] = frozenset()) -> pydot.Dot:
+    """The tree as a pydot graph, top to bottom, children in order; the nodes in `outlined` get a thick blue outline."""
     names = addresses(tree)
     statuses = statuses or {}
     graph = pydot.Dot(graph_type="digraph", rankdir="TB", ordering="out", nodesep="0.25", ranksep="0.4")
@@ -140,6 +144,8 @@ def to_dot(tree: Tree, registry: SkillRegistry | None = None, statuses: Mapping[
             label = f"{number} {_composite_text(node)}" if number else _composite_text(node)
             shape = "box" if node.kind is not Kind.INVERTER else "diamond"
             extra = {"fontsize": "12", "style": "filled,bold"}
+        if node.id in outlined:
+            extra.update(color=f'"{OUTLINE_COLOUR}"', penwidth="3")
         graph.add_node(pydot.Node(node.id, label=f'"{_dot_escape(label)}"', shape=shape, fillcolor=fill, **extra))
         for child in node.children:
             graph.add_edge(pydot.Edge(node.id, child.id, arrowhead="none"))
@@ -159,7 +165,7 @@ _warned_missing = False
 
 
 def render(tree: Tree, path: str | Path, registry: SkillRegistry | None = None,
-           statuses: Mapping[str, str] | None = None) -> Picture:
+           statuses: Mapping[str, str] | None = None, outlined: AbstractSet[str] = frozenset()) -> Picture:
     """Write PATH (.png or .svg; no suffix means .png) and PATH's .dot beside it.
 
     Without Graphviz only the .dot is written, and `note` says — once per
@@ -175,7 +181,7 @@ def render(tree: Tree, path: str | Path, registry: SkillRegistry | None = None,
             f"BTUF draws pictures as {' or '.join('.' + f for f in FORMATS)}, not .{fmt}: give a name such as "
             f"{path.with_suffix('.png').name}."
         )
-    graph = to_dot(tree, registry, statuses)
+    graph = to_dot(tree, registry, statuses, outlined)
     dot_text = graph.to_string()
     dot_path = path.with_suffix(".dot")
     write_regular_file(dot_path, dot_text.encode("utf-8"))

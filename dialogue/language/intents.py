@@ -26,7 +26,7 @@ from typing import Any, ClassVar, Iterable, NoReturn, Union
 
 __all__ = [
     "Intent", "AddAction", "AddCondition", "AddChain", "Remove", "Move", "AddAlternative", "Undo", "Redo", "New", "Save",
-    "Load", "Execute", "Stop", "Show", "ListSkills", "Help", "Yes", "No", "INTENTS",
+    "Load", "Execute", "Stop", "Show", "ListSkills", "Help", "Yes", "No", "ResetScene", "History", "INTENTS",
     "AtIndex", "BeforeSkill", "AfterSkill", "Position", "StepNumber", "ConditionNumber", "AlternativeNumber", "SkillName",
     "LastStep", "Target", "is_edit", "changes_tree", "is_destructive", "is_answer", "intents_to_json",
 ]
@@ -265,9 +265,21 @@ class No(Intent):
     name = "no"
 
 
+class ResetScene(Intent):
+    """ "reset the scene": the world back to the scenario's start; the tree is not changed."""
+
+    name = "reset_scene"
+
+
+class History(Intent):
+    """ "what did I change": the last few taught changes."""
+
+    name = "history"
+
+
 INTENTS: tuple[type[Intent], ...] = (
     AddAction, AddCondition, AddChain, Remove, Move, AddAlternative, Undo, Redo, New, Save, Load, Execute, Stop, Show,
-    ListSkills, Help, Yes, No,
+    ListSkills, Help, Yes, No, ResetScene, History,
 )
 
 # -- the classification, in one place -----------------------------------------------------------

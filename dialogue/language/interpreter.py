@@ -15,8 +15,8 @@ from btuf.model import Tree
 from ..errors import LanguageError
 from .intents import (
     AddAction, AddAlternative, AddChain, AddCondition, AfterSkill, AlternativeNumber, AtIndex, BeforeSkill,
-    ConditionNumber, Execute, Help, Intent, LastStep, ListSkills, Load, Move, New, No, Position, Redo, Remove, Save,
-    Show, SkillName, StepNumber, Stop, Target, Undo, Yes,
+    ConditionNumber, Execute, Help, History, Intent, LastStep, ListSkills, Load, Move, New, No, Position, Redo, Remove,
+    ResetScene, Save, Show, SkillName, StepNumber, Stop, Target, Undo, Yes,
 )
 from .parser import Match
 from .text import COUNT_WORDS
@@ -53,7 +53,7 @@ class Interpreter:
             "undo": self.undo, "redo": self.redo, "new": self.new, "save": self.save, "load": self.load,
             "execute": lambda _: [Execute()], "stop": lambda _: [Stop()], "show": lambda _: [Show()],
             "list_skills": lambda _: [ListSkills()], "help": lambda _: [Help()], "yes": lambda _: [Yes()],
-            "no": lambda _: [No()],
+            "no": lambda _: [No()], "reset_scene": lambda _: [ResetScene()], "history": lambda _: [History()],
         }
 
     def utterance(self, match: Match) -> list[Intent]:

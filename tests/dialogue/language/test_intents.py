@@ -50,7 +50,7 @@ def test_to_json_is_the_section_6_object(intent, expected):
 def test_every_section_6_intent_has_a_class():
     assert [kind.name for kind in said.INTENTS] == [
         "add_action", "add_condition", "add_chain", "remove", "move", "add_alternative", "undo", "redo", "new", "save",
-        "load", "execute", "stop", "show", "list_skills", "help", "yes", "no"]
+        "load", "execute", "stop", "show", "list_skills", "help", "yes", "no", "reset_scene", "history"]
 
 
 def test_intents_are_frozen_values():

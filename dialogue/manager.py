@@ -12,7 +12,10 @@ plain text (tests/dialogue, tests/transcripts). Its states:
 * **teaching** — a run failed and the robot asked for help: the next edit
   that does not say where it goes is placed just before the step that failed
   (thesis phase 2 in one phrase), and "try again" re-runs from the world as
-  it is.
+  it is. A run that succeeds only because earlier runs had changed the
+  world teaches too: it is checked from the scenario's start in a second,
+  headless world (`runs.FreshCheck`, beside the visible run), and the step
+  that fails from the start is the one to teach before.
 
 A question asked while teaching returns to teaching when it is answered or
 dropped. Each intent type has one handler, found in one table
@@ -22,7 +25,9 @@ dropped. Each intent type has one handler, found in one table
 Runs are given a `World` by whoever built the manager (the PyBullet arm in
 `btuf chat`, nothing at all in some tests); how a run is watched and what
 is said after it is `dialogue.runs`. Every accepted change goes through the
-core journal before it is acknowledged.
+core journal before it is acknowledged, with the words it came from (as
+typed or heard, and in the canonical phrase), and every run is journaled
+after it, so `btuf history` can tell which fix followed which failure.
 
 About 400 lines, over the usual 350: the states, their transitions and the
 handler of every intent are one machine, and read best in one file.
@@ -35,18 +40,23 @@ from enum import Enum
 from pathlib import Path
 from typing import Any, Callable
 
-from btuf import AmbiguousTarget, BTUFError, History, Journal, RunReport, Runner, TreeStore, new_tree, render, text_tree
+from btuf import (
+    AmbiguousTarget, BTUFError, History, Journal, RunReport, Runner, TeachingHistory, TreeStore, new_tree, render, text_tree,
+)
 from btuf.guided import behaviours, plural, steps_node
 from btuf.model import Tree
 from btuf.registry import SkillRegistry
 
+from .canonical import canonical_phrase
 from .commands import Phrase, apply_edits
 from .errors import LanguageError
 from .language.intents import (
-    Execute, Help, Intent, ListSkills, Load, New, No, Redo, Save, Show, Stop, Undo, Yes, intents_to_json, is_answer, is_edit,
+    Execute, Help, Intent, ListSkills, Load, New, No, Redo, ResetScene, Save, Show, Stop, Undo, Yes, intents_to_json,
+    is_answer, is_edit,
 )
+from .language.intents import History as AskHistory
 from .language.understanding import Understanding, Understood
-from .runs import narrated_runner, outcome_reply, step_to_teach_before
+from .runs import FreshCheck, narrated_runner, outcome_reply, step_to_teach_before, with_fresh
 
 __all__ = ["DialogueManager", "Turn", "State"]
 
@@ -55,9 +65,12 @@ HELP = (
     "'add free arm, reach object and grasp object', 'insert inspect object at position 4', "
     "'the task is done when the object is placed on the table', "
     "'check if obstacle removed, otherwise remove obstacle', 'remove step 3', 'undo', "
-    "'run it', 'stop', 'save as pick and place', 'load pick and place', 'show the tree', "
-    "'what can you do'."
+    "'run it', 'stop', 'reset the scene', 'save as pick and place', 'load pick and place', 'show the tree', "
+    "'what did I change', 'what can you do'."
 )
+
+
+KNOWN_TREES = 32  # trees whose outcome from the start is remembered: more than a session goes back and forth between
 
 
 @dataclass
@@ -101,6 +114,18 @@ class _Question:
 
 
 @dataclass(frozen=True)
+class _Said:
+    """The words a change came from, for the teaching history: as said, and the recogniser's own (when spoken)."""
+
+    phrase: str
+    heard: str | None = None
+
+    def details(self, intents: list[Intent], registry: SkillRegistry) -> dict[str, Any]:
+        return {"change": "edit", "phrase": self.phrase, "heard": self.heard,
+                "via": "spoken" if self.heard is not None else "typed", "canonical": canonical_phrase(intents, registry)}
+
+
+@dataclass(frozen=True)
 class _Failure:
     report: RunReport
     step: str | None  # the id of the step to teach before (None when the failure is in no step)
@@ -112,7 +137,9 @@ class DialogueManager:
     def __init__(self, registry: SkillRegistry, session_dir: str | Path, *, store: TreeStore | None = None,
                  world_factory: Callable[[], Any] | None = None, start: Tree | None = None,
                  narrate: Callable[[str], None] | None = None, should_stop: Callable[[], bool] | None = None,
-                 pictures: bool = True) -> None:
+                 pictures: bool = True, fresh_world_factory: Callable[[], Any] | None = None) -> None:
+        """`fresh_world_factory` opens a headless world at the scenario's start (same scenario and seed as
+        `world_factory`'s): with it, a success from a changed world is checked from the start."""
         self.registry = registry
         self.session_dir = Path(session_dir)
         self.store = store or TreeStore()
@@ -121,11 +148,11 @@ class DialogueManager:
         self.should_stop = should_stop or (lambda: False)
         self.pictures = pictures
         self.session_dir.mkdir(parents=True, exist_ok=True)
-        journal = Journal.open(self.session_dir / "journal.jsonl")
-        self.restored = len([r for r in journal.records if r.get("op") != "start"])
-        self.history = History.recover(journal, start or new_tree("new task"))
+        self.journal = Journal.open(self.session_dir / "journal.jsonl")
+        self.restored = len([r for r in self.journal.records if r.get("op") not in ("start", "run")])
+        self.history = History.recover(self.journal, start or new_tree("new task"))
         if start is not None and self.restored == 0 and self.history.current != start:
-            self.history.commit(start, "start")
+            self.history.commit(start, "start", {"change": "start"})
         self.understanding = Understanding(registry, self.store.names())
         self._world = None
         self.state = State.EDITING
@@ -138,10 +165,13 @@ class DialogueManager:
         self.run_reports: list[RunReport] = []
         self._picture_count = 0
         self.running: Runner | None = None
+        self._fresh = FreshCheck(fresh_world_factory, registry) if fresh_world_factory is not None else None
+        self._scene_changed = False  # a run has moved the world since it was built or reset
+        self._from_start: dict[Tree, RunReport] = {}  # trees whose run from the scenario's start is known, and how it went
         self.handlers: dict[type[Intent], Callable[[Any, Turn], None]] = {
             Undo: self._undo, Redo: self._redo, New: self._new, Save: self._save, Load: self._load, Show: self._show_tree,
             ListSkills: self._list_skills, Help: self._help, Yes: self._yes, No: self._no, Stop: self._stop,
-            Execute: self._execute,
+            Execute: self._execute, ResetScene: self._reset_scene, AskHistory: self._history,
         }
 
     # -- the public surface ---------------------------------------------------------------
@@ -157,10 +187,12 @@ class DialogueManager:
 
     def handle(self, said: str) -> Turn:
         """One operator input: understand it, act on it, and say what happened."""
+        return self._input(Turn(said))
+
+    def _input(self, turn: Turn) -> Turn:
         self.turns += 1
-        turn = Turn(said)
         try:
-            self._handle(said, turn)
+            self._handle(turn.said, turn)
         except AmbiguousTarget as error:  # "'reach object' is at step 2 and step 5. Which one do you mean?"
             example = {"remove": "remove", "move": "move"}.get(turn.intents[0].name if turn.intents else "", "before")
             turn.replies.append(f"{error.message} Say it with the number, for example '{example} {error.candidates[-1]}'.")
@@ -173,21 +205,21 @@ class DialogueManager:
     def handle_heard(self, heard) -> Turn:
         """One spoken input (a `listening.Heard`): act, confirm or ask again, as its decision says."""
         if heard.decision == "apply":
-            turn = self.handle(heard.text)
-            turn.heard = heard.heard
-            return turn
+            return self._input(Turn(heard.text, heard=heard.heard))
         self.turns += 1
         turn = Turn(heard.heard or "(nothing heard)")
         turn.heard = heard.heard
         self._close_question()  # a new question, or none: what was asked before is dropped
         if heard.decision == "confirm":
             text = heard.text
-            self._ask(f"Did you say '{text}'?", lambda t: self._act_on_text(text, t), turn)
+            self._ask(f"Did you say '{text}'?", lambda t: self._act_on_text(text, t, _Said(text, heard.heard)), turn)
         else:
             turn.replies.append("Sorry, I did not catch that. Could you say it again?")
         return turn
 
     def close(self) -> None:
+        if self._fresh is not None:
+            self._fresh.close()
         if self._world is not None and hasattr(self._world, "close"):
             self._world.close()
         self._world = None
@@ -228,24 +260,25 @@ class DialogueManager:
             self._not_understood(parsed, turn)
             return
         turn.intents = parsed.intents
-        self._act(parsed.intents, turn, said)
+        self._act(parsed.intents, turn, _Said(said, turn.heard))
 
     def _not_understood(self, parsed: Understood, turn: Turn) -> None:
         if parsed.question:
-            suggestion = parsed.text
-            self._ask(parsed.question, lambda t: self._act_on_text(suggestion, t), turn)
+            suggestion, words = parsed.text, _Said(turn.said, turn.heard)
+            self._ask(parsed.question, lambda t: self._act_on_text(suggestion, t, words), turn)
         elif parsed.problem:
             turn.replies.append(parsed.problem)
         else:
             tries = " or ".join(f"'{s}'" for s in parsed.suggestions[:3])
             turn.replies.append(f"Sorry, I did not understand that. You could say {tries}. Say 'help' for more.")
 
-    def _act_on_text(self, text: str, turn: Turn) -> None:
+    def _act_on_text(self, text: str, turn: Turn, words: _Said) -> None:
+        """Act on `text` (a reading confirmed by "yes"); `words` are what was said to get there."""
         parsed = self.understanding.parse(text, self.tree)
         turn.intents = parsed.intents
-        self._act(parsed.intents, turn, text)
+        self._act(parsed.intents, turn, words, text)
 
-    def _act(self, intents: list[Intent], turn: Turn, said: str) -> None:
+    def _act(self, intents: list[Intent], turn: Turn, said: _Said, label: str | None = None) -> None:
         """Edits said together are one change; other intents act one by one, in order."""
         pending: list[Intent] = []
         for intent in [*intents, None]:
@@ -253,7 +286,7 @@ class DialogueManager:
                 pending.append(intent)
                 continue
             if pending:
-                self._edit(pending, turn, said)
+                self._edit(pending, turn, said, label or said.phrase)
                 pending = []
             if intent is not None:
                 handler = self.handlers.get(type(intent))
@@ -263,10 +296,12 @@ class DialogueManager:
 
     # -- editing ---------------------------------------------------------------------------
 
-    def _edit(self, intents: list[Intent], turn: Turn, said: str) -> None:
+    def _edit(self, intents: list[Intent], turn: Turn, said: _Said, label: str) -> None:
         teach_before = self._failure.step if self.state is State.TEACHING and self._failure is not None else None
+        if teach_before is not None and all(n.id != teach_before for n in self.tree.nodes()):
+            teach_before = None  # the failed step was undone meanwhile: the edit goes where it says
         result = apply_edits(self.tree, intents, Phrase(self.store, self.registry, teach_before))
-        self.history.commit(result.tree, said)
+        self.history.commit(result.tree, label, said.details(intents, self.registry))
         self.unsaved = True
         turn.changed = True
         turn.replies.extend(result.messages)
@@ -299,7 +334,7 @@ class DialogueManager:
         name = intent.tree_name or "new task"
 
         def start(t: Turn) -> None:
-            self.history.commit(new_tree(name), f"new tree '{name}'")
+            self.history.commit(new_tree(name), f"new tree '{name}'", {"change": "new"})
             self.saved_as, self.unsaved = None, False
             self._stop_teaching()
             t.replies.append(f"Started a new tree, '{name}'.")
@@ -309,17 +344,26 @@ class DialogueManager:
 
     def _save(self, intent: Save, turn: Turn) -> None:
         name = intent.tree_name or self.saved_as or self.tree.name
-        path = self.store.save(self.tree, name)
-        self.saved_as, self.unsaved = name, False
-        self.understanding = Understanding(self.registry, self.store.names())  # the new name can be said
-        turn.replies.append(f"Saved as '{name}' ({path}).")
+
+        def save(t: Turn) -> None:
+            path = self.store.save(self.tree, name)
+            self.saved_as, self.unsaved = name, False
+            self.understanding = Understanding(self.registry, self.store.names())  # the new name can be said
+            t.replies.append(f"Saved as '{name}' ({path}).")
+
+        known = self._from_start.get(self.tree)
+        if known is not None and known.outcome == "failure":
+            where = f"{known.failed_node} fails" if known.failed_node else "it fails"
+            self._ask(f"This tree does not work from the start: {where}. Save it as '{name}' anyway?", save, turn)
+        else:
+            save(turn)
 
     def _load(self, intent: Load, turn: Turn) -> None:
         name = self.store.find(intent.tree_name)
 
         def load(t: Turn) -> None:
             tree = self.store.load(name, self.registry)
-            self.history.commit(tree, f"loaded '{name}'")
+            self.history.commit(tree, f"loaded '{name}'", {"change": "load"})
             self.saved_as, self.unsaved = name, False
             self._stop_teaching()
             t.replies.append(f"Loaded '{name}'.")
@@ -347,6 +391,19 @@ class DialogueManager:
     def _stop(self, intent: Stop, turn: Turn) -> None:
         turn.replies.append("Nothing is running.")
 
+    def _history(self, intent: AskHistory, turn: Turn) -> None:
+        changes = TeachingHistory.from_records(self.journal.records, self.registry).last(3)
+        if not changes:
+            turn.replies.append("Nothing has been taught in this session yet.")
+            return
+        turn.replies.append(f"The last {plural(len(changes), 'change')} you taught:" if len(changes) > 1
+                            else "The last change you taught:")
+        for change in changes:
+            said = f" ('{change.said}')" if change.canonical and change.said != change.canonical else ""
+            after = f", after a run that {change.followed.describe().rstrip('.')}" if change.followed is not None else ""
+            then = f"; the next run {change.next_run.describe().rstrip('.')}" if change.next_run is not None else ""
+            turn.replies.append(f"{change.number}. {change.edit}{said}{after}{then}.")
+
     # -- running -----------------------------------------------------------------------------
 
     def _execute(self, intent: Execute, turn: Turn) -> None:
@@ -354,15 +411,33 @@ class DialogueManager:
             turn.replies.append("There is no robot to run the task on in this session.")
             return
         if self._world is None:
-            self._world = self.world_factory()
-        self.running = narrated_runner(self.tree, self.registry, self._world, self.narrate, self.should_stop)
+            self._world, self._scene_changed = self.world_factory(), False
+        tree, from_start = self.tree, not self._scene_changed
+        # A simulated run from the start is deterministic (same scenario and seed), so a tree's outcome from the
+        # start is known once it ran there or was checked there; only a tree not known yet is checked beside the run.
+        known = self._from_start.get(tree) if self._fresh is not None else None
+        fresh = self._fresh.start(tree) if self._fresh is not None and not from_start and known is None else None
+        self.running = narrated_runner(tree, self.registry, self._world, self.narrate, self.should_stop)
         try:
             report = self.running.run()
         finally:
             self.running = None
+        if self._fresh is not None and not self._scene_changed:
+            self._fresh.prepare()  # the second world is built while the person reads the reply
+        self._scene_changed = self._scene_changed or report.ticks > 0
+        checked = self._fresh_result(fresh, report) if fresh is not None else known if not from_start else None
+        if report.outcome == "success" and not from_start:
+            with_fresh(report, checked)
+        if from_start and report.outcome in ("success", "failure") and self._fresh is not None:
+            self._know_from_start(tree, report)
+        elif fresh is not None and checked is not None and checked.outcome in ("success", "failure"):
+            self._know_from_start(tree, checked)
         self.run_reports.append(report)
         turn.run_reports.append(report)
-        if report.outcome == "success":
+        self.history.record_run(report)
+        if report.outcome == "success" and report.fresh_outcome == "failure" and checked is not None:
+            self._teach(checked)  # it only worked because the world had changed: teach before the step that fails
+        elif report.outcome == "success":
             self._stop_teaching()
         elif report.outcome != "stopped":
             self._teach(report)  # the robot asks for help
@@ -375,10 +450,43 @@ class DialogueManager:
         return Turn(said, ["Stopping."], intents=[Stop()])
 
     def stop(self) -> None:
-        """Halt a run from another thread (the chat's input reader)."""
+        """Halt a run from another thread (the chat's input reader), and the check from the start beside it."""
         runner = self.running
         if runner is not None:
             runner.stop()
+        if self._fresh is not None:
+            self._fresh.stop()
+
+    def _know_from_start(self, tree: Tree, report: RunReport) -> None:
+        self._from_start[tree] = report
+        while len(self._from_start) > KNOWN_TREES:
+            del self._from_start[next(iter(self._from_start))]  # the oldest
+
+    def _fresh_result(self, fresh, report: RunReport) -> RunReport | None:
+        """The check from the start, when the visible run succeeded; else it is stopped and not waited for."""
+        if report.outcome != "success" or self._fresh is None:
+            if self._fresh is not None:
+                self._fresh.stop()
+            return None
+        try:
+            return fresh.result()
+        except Exception:  # a second world that cannot open does not fail the visible run
+            return None
+
+    def _reset_scene(self, intent: ResetScene, turn: Turn) -> None:
+        if self.world_factory is None:
+            turn.replies.append("There is no scene to reset in this session.")
+            return
+        if self._world is not None:
+            if hasattr(self._world, "reset"):
+                self._world.reset()
+            else:  # a world that cannot reset itself is replaced by a new one
+                if hasattr(self._world, "close"):
+                    self._world.close()
+                self._world = self.world_factory()
+        self._scene_changed = False
+        turn.replies.append("The scene is back as the scenario starts: the arm tucked under the table and everything "
+                            "where it began. The tree is unchanged.")
 
     # -- showing -----------------------------------------------------------------------------
 

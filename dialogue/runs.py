@@ -1,13 +1,15 @@
-"""Running the tree for the dialogue: the narrated run, what the robot says after it, and where to teach.
+"""Running the tree for the dialogue: the narrated run, the check from a fresh scene, what is said after, where to teach.
 
 The dialogue manager owns when to run and what state follows; this module
 owns how a run is watched (each action announced once as it starts, a stop
-asked for between ticks) and the words of its outcome, so both can be read
-and tested without a session.
+asked for between ticks), the proof from a fresh scene (`FreshCheck`), and
+the words of an outcome, so all can be read and tested without a session.
 """
 
 from __future__ import annotations
 
+import threading
+from concurrent.futures import Future, ThreadPoolExecutor
 from typing import Any, Callable
 
 from btuf import RunReport, Runner
@@ -15,7 +17,7 @@ from btuf.guided import addresses, all_steps, behaviours, plural
 from btuf.model import Kind, Tree, find_path
 from btuf.registry import SkillRegistry
 
-__all__ = ["narrated_runner", "outcome_reply", "step_to_teach_before"]
+__all__ = ["narrated_runner", "outcome_reply", "fresh_reply", "step_to_teach_before", "FreshCheck", "with_fresh"]
 
 
 def narrated_runner(tree: Tree, registry: SkillRegistry, world: Any, narrate: Callable[[str], None],
@@ -37,18 +39,121 @@ def narrated_runner(tree: Tree, registry: SkillRegistry, world: Any, narrate: Ca
 
 
 def outcome_reply(report: RunReport) -> str:
-    """What the robot says when a run ends; a failure asks for help."""
+    """What the robot says when a run ends; a failure asks for help.
+
+    A success that fails from the scenario's start (`fresh_outcome`) is not
+    "Done": it says that the world made it work, and asks for help with
+    the step that fails from the start.
+    """
     timing = f"{report.sim_seconds:.1f} s on the arm, {plural(report.collisions, 'collision')}"
     if report.outcome == "success":
         via = "" if report.behaviour in (None, "main") else f", through {report.behaviour}"
         ran = [s for s in report.executed if s != "Idler"]
+        if report.fresh_outcome == "failure":
+            return fresh_reply(report, f"{plural(len(ran), 'step')} ran{via}, {timing}")
+        proven = " Proven from the start: it also succeeds in a fresh scene." if report.fresh_outcome == "success" else ""
         if not ran:
-            return f"Done: the task was already done{via}, so only the reset ran ({timing})."
-        return f"Done: the task succeeded{via} ({plural(len(ran), 'step')} ran, {timing})."
+            return f"Done: the task was already done{via}, so only the reset ran ({timing}).{proven}"
+        return f"Done: the task succeeded{via} ({plural(len(ran), 'step')} ran, {timing}).{proven}"
     if report.outcome == "stopped":
         return "Stopped. The arm is holding still."
     where = f"{report.failed_node.capitalize()} failed. " if report.failed_node else ""
     return f"{where}{report.reason} How should I handle this?"
+
+
+def fresh_reply(report: RunReport, detail: str) -> str:
+    """A success only because the world had changed: where it fails from the start, and a request for help."""
+    where = f"{report.fresh_failed_node} fails" if report.fresh_failed_node else "it fails"
+    why = f" {report.fresh_reason}" if report.fresh_reason else ""
+    return (f"It worked this time because the world had already changed ({detail}). "
+            f"From the start, {where}.{why} How should I handle this?")
+
+
+def with_fresh(report: RunReport, fresh: RunReport | None) -> RunReport:
+    """`report` with the fresh run's outcome, failed step and reason (a stopped or missing check says nothing)."""
+    if fresh is not None and fresh.outcome in ("success", "failure"):
+        report.fresh_outcome = fresh.outcome
+        report.fresh_failed_node = fresh.failed_node if fresh.outcome == "failure" else None
+        report.fresh_reason = fresh.reason if fresh.outcome == "failure" else None
+    return report
+
+
+class FreshCheck:
+    """The tree run from the scenario's start in a second, headless world, beside the visible run.
+
+    One background thread owns the second world: it builds it (`prepare`,
+    early, so the first check does not wait for it), runs each check, and
+    puts the world back to the start right after, while the conversation
+    goes on. The run uses the same skills, seed and collision accounting
+    as the visible one, and nothing of it is narrated. `stop` ends a check
+    between two ticks.
+    """
+
+    def __init__(self, world_factory: Callable[[], Any], registry: SkillRegistry) -> None:
+        self._factory = world_factory
+        self._registry = registry
+        self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="btuf-fresh")
+        self._world: Any = None
+        self._used = False  # the world has run since it was built or reset
+        self._halt = threading.Event()
+        self._closed = False
+
+    def prepare(self) -> None:
+        """Build the second world now, in the background (idempotent)."""
+        self._later(self._ready)
+
+    def start(self, tree: Tree) -> "Future[RunReport]":
+        """Run `tree` from the scenario's start; the future gives its report (or the error that stopped it)."""
+        self._halt.clear()
+        return self._worker.submit(self._check, tree)
+
+    def stop(self) -> None:
+        self._halt.set()
+
+    def close(self) -> None:
+        """Stop any check, then close the second world (waits for the background thread)."""
+        if self._closed:
+            return
+        self._closed = True
+        self._halt.set()
+        self._worker.submit(self._close_world)
+        self._worker.shutdown(wait=True, cancel_futures=False)
+
+    # -- on the background thread -----------------------------------------------------
+
+    def _ready(self) -> Any:
+        if self._world is None:
+            self._world = self._factory()
+            self._used = False
+        elif self._used:
+            self._world.reset()
+            self._used = False
+        return self._world
+
+    def _check(self, tree: Tree) -> RunReport:
+        world = self._ready()
+        self._used = True
+
+        def each_tick(runner: Runner) -> None:
+            if self._halt.is_set():
+                runner.stop()
+
+        try:
+            return Runner(tree, self._registry, context=world, world=world, on_tick=each_tick).run()
+        finally:
+            self._later(self._ready)  # back to the start while the conversation goes on
+
+    def _later(self, work: Callable[[], Any]) -> None:
+        try:
+            if not self._closed:
+                self._worker.submit(work)
+        except RuntimeError:  # closed meanwhile: nothing more to get ready
+            pass
+
+    def _close_world(self) -> None:
+        if self._world is not None and hasattr(self._world, "close"):
+            self._world.close()
+        self._world = None
 
 
 def step_to_teach_before(tree: Tree, report: RunReport) -> str | None:

@@ -62,6 +62,7 @@ def open_session(options: SessionOptions) -> DialogueManager:
     store = options.store if options.store is not None else TreeStore()
     return DialogueManager(registry, Path(options.folder), store=store,
                            world_factory=world_factory(options.scenario, options.seed, options.gui),
+                           fresh_world_factory=world_factory(options.scenario, options.seed, False),
                            start=options.start, narrate=options.narrate)
 
 

@@ -54,10 +54,10 @@ def report_json(report) -> dict[str, Any]:
     return data
 
 
-def draw(tree, path: str | Path, registry: SkillRegistry, statuses=None):
+def draw(tree, path: str | Path, registry: SkillRegistry, statuses=None, outlined=frozenset()):
     """`btuf.render`, with a picture it cannot draw said as a message (never exit 70)."""
     try:
-        return render(tree, path, registry, statuses=statuses)
+        return render(tree, path, registry, statuses=statuses, outlined=outlined)
     except ValueError as error:
         raise BTUFError(f"Cannot draw {path}: {error}.") from None
 

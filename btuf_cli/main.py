@@ -1,7 +1,7 @@
 """The `btuf` command: builds the argument parser from each family of commands and dispatches.
 
 Each family lives in its own module (`trees`, `manifest`, `language`,
-`conversation`, `replay`, `demo`, `enrol`) and adds its commands through
+`conversation`, `replay`, `history`, `demo`, `enrol`) and adds its commands through
 `add_commands`; what they share (exit codes, options, the registry and
 store) is `common`'s. No traceback reaches a user: a BTUF error prints its
 message on one line (exit 1), and an unexpected error prints one line and
@@ -20,10 +20,10 @@ from typing import Callable, Sequence
 
 from btuf import BTUFError, __version__
 
-from . import conversation, demo, enrol, language, replay, manifest, trees
+from . import conversation, demo, enrol, history, language, replay, manifest, trees
 from .common import EXIT_ERROR, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK
 
-FAMILIES = (trees, manifest, language, conversation, replay, demo, enrol)
+FAMILIES = (trees, manifest, language, conversation, replay, history, demo, enrol)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -50,7 +50,25 @@ def _account(tree, skills, report) -> str:
         verdict = f"The task failed at {report.failed_node or 'a step'}: {report.reason}"
     lines.append(f"{verdict} {report.ticks} ticks, {report.sim_seconds:.1f} s simulated in {report.wall_seconds:.2f} s, "
                  f"{report.collisions} collision{'s' if report.collisions != 1 else ''}.")
+    if report.fresh_outcome == "success":
+        lines.append("From the scenario's start (a second, headless world), the task also succeeds.")
+    elif report.fresh_outcome == "failure":
+        lines.append(f"From the scenario's start (a second, headless world), it fails at "
+                     f"{report.fresh_failed_node or 'a step'}: {report.fresh_reason}")
     return "\n".join(lines)
+
+
+def _from_start(tree, skills, args):
+    """The tree run once from the scenario's start in a second headless world (`--fresh`), or None when it stopped."""
+    from dialogue.runs import FreshCheck
+    from dialogue.session import world_factory
+
+    check = FreshCheck(world_factory(args.scenario, args.seed, False), skills)
+    try:
+        report = check.start(tree).result()
+    finally:
+        check.close()
+    return report if report.outcome in ("success", "failure") else None
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -63,6 +81,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.runs < 1:
         raise BTUFError("--runs must be at least 1")
     reports = []
+    from_start = None  # --fresh: the tree's run from the scenario's start (the same for every run: same seed)
     world = SimWorld(args.scenario, seed=args.seed, gui=args.gui)  # one world, kept between runs
     try:
         for number in range(1, args.runs + 1):
@@ -72,11 +91,18 @@ def cmd_run(args: argparse.Namespace) -> int:
             except KeyboardInterrupt:  # Ctrl-C is "stop": the arm freezes, the report says so
                 runner.stop()
                 report = runner.run()
+            if args.fresh and number > 1 and report.outcome == "success":
+                from dialogue.runs import with_fresh
+
+                from_start = from_start or _from_start(tree, skills, args)
+                with_fresh(report, from_start)
             reports.append(report)
             if not args.json:
                 print(f"Run {number} of {args.runs} in the '{args.scenario}' scenario (seed {args.seed}):" if args.runs > 1
                       else f"Run in the '{args.scenario}' scenario (seed {args.seed}):")
                 print(_account(tree, skills, report))
+                if args.fresh and number == 1:
+                    print("This run started from the scenario's start, so it is its own check from the start.")
                 if args.picture is not False:
                     out = Path(args.picture or f"out/run/{Path(args.tree).stem}-{number}.png")
                     report_picture(draw(tree, out, skills, statuses=report.statuses))
@@ -87,7 +113,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.json:
         data = [report_json(r) for r in reports]
         print(json.dumps(data if args.runs > 1 else data[0]))
-    return EXIT_OK if all(r.outcome == "success" for r in reports) else EXIT_FAILED
+    proven = all(r.fresh_outcome != "failure" for r in reports)
+    return EXIT_OK if proven and all(r.outcome == "success" for r in reports) else EXIT_FAILED
 
 
 def add_commands(commands) -> None:
@@ -102,11 +129,15 @@ def add_commands(commands) -> None:
     show.set_defaults(func=cmd_show)
 
     run = commands.add_parser("run", help="run a tree on the simulated arm", description=cmd_run.__doc__,
-                              epilog="Exit status: 0 when every run succeeded, 2 when one failed or was stopped, 1 on bad input.")
+                              epilog="Exit status: 0 when every run succeeded, 2 when one failed or was stopped "
+                                     "(or, with --fresh, succeeded but fails from the start), 1 on bad input.")
     run.add_argument("tree", help="a .yaml or .json tree file")
     add_world_options(run, gui=False)
     run.add_argument("--runs", type=int, default=1, help="run it N times; the world is kept between runs")
     run.add_argument("--gui", action="store_true", help="show the arm in a window, in real time")
+    run.add_argument("--fresh", action="store_true",
+                     help="check a success from a changed world (runs after the first) from the scenario's start, in a "
+                          "second headless world; the report's fresh_outcome says how that went")
     run.add_argument("--json", action="store_true", help="print the run report as JSON (a list when --runs > 1)")
     run.add_argument("--picture", nargs="?", const=None, default=None, metavar="FILE",
                      help="where to draw the tree coloured by the run (default: out/run/TREE-N.png)")

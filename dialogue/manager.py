@@ -181,6 +181,11 @@ class DialogueManager:
         return self.history.current
 
     @property
+    def world(self) -> Any:
+        """The world the visible runs move (None until the first run)."""
+        return self._world
+
+    @property
     def teaching(self) -> RunReport | None:
         """The failed run the robot asked for help with, while it waits for that help."""
         return self._failure.report if self._failure is not None else None

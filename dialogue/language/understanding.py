@@ -186,4 +186,4 @@ class Understanding:
     def examples(self) -> list[str]:
         """A few phrases to suggest when nothing close was said."""
         return ["add reach object", "check if obstacle removed, otherwise remove obstacle", "remove step 3",
-                "the task is done when the object is placed on the table", "run it", "what can you do"]
+                "the task is done when the object is placed on the table", "run it", "what can you do", "reset the scene"]

@@ -35,6 +35,7 @@ handler of every intent are one machine, and read best in one file.
 
 from __future__ import annotations
 
+from concurrent.futures import Future
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
@@ -168,6 +169,7 @@ class DialogueManager:
         self._fresh = FreshCheck(fresh_world_factory, registry) if fresh_world_factory is not None else None
         self._scene_changed = False  # a run has moved the world since it was built or reset
         self._from_start: dict[Tree, RunReport] = {}  # trees whose run from the scenario's start is known, and how it went
+        self._checking: tuple[Tree, Future] | None = None  # a check from the start going on in the background
         self.handlers: dict[type[Intent], Callable[[Any, Turn], None]] = {
             Undo: self._undo, Redo: self._redo, New: self._new, Save: self._save, Load: self._load, Show: self._show_tree,
             ListSkills: self._list_skills, Help: self._help, Yes: self._yes, No: self._no, Stop: self._stop,
@@ -205,6 +207,7 @@ class DialogueManager:
             turn.replies.append(error.message)
         if turn.changed:
             self.ac += 1
+            self._check_ahead()
         return turn
 
     def handle_heard(self, heard) -> Turn:
@@ -421,7 +424,7 @@ class DialogueManager:
         # A simulated run from the start is deterministic (same scenario and seed), so a tree's outcome from the
         # start is known once it ran there or was checked there; only a tree not known yet is checked beside the run.
         known = self._from_start.get(tree) if self._fresh is not None else None
-        fresh = self._fresh.start(tree) if self._fresh is not None and not from_start and known is None else None
+        fresh = self._check_from_start(tree) if not from_start and known is None else None
         self.running = narrated_runner(tree, self.registry, self._world, self.narrate, self.should_stop)
         try:
             report = self.running.run()
@@ -431,6 +434,7 @@ class DialogueManager:
             self._fresh.prepare()  # the second world is built while the person reads the reply
         self._scene_changed = self._scene_changed or report.ticks > 0
         checked = self._fresh_result(fresh, report) if fresh is not None else known if not from_start else None
+        self._checking = None
         if report.outcome == "success" and not from_start:
             with_fresh(report, checked)
         if from_start and report.outcome in ("success", "failure") and self._fresh is not None:
@@ -462,6 +466,22 @@ class DialogueManager:
         if self._fresh is not None:
             self._fresh.stop()
 
+    def _check_from_start(self, tree: Tree) -> Future | None:
+        """The check from the start of `tree`: the one already going since it was made, or a new one."""
+        if self._fresh is None:
+            return None
+        if self._checking is not None and self._checking[0] == tree:
+            return self._checking[1]
+        if self._checking is not None:
+            self._checking[1].cancel()  # a check of a tree that is no longer the one on screen
+        self._checking = (tree, self._fresh.start(tree))
+        return self._checking[1]
+
+    def _check_ahead(self) -> None:
+        """After a change in a changed world, start checking the new tree from the start while the person reads on."""
+        if self._fresh is not None and self._scene_changed and self.tree not in self._from_start:
+            self._check_from_start(self.tree)
+
     def _know_from_start(self, tree: Tree, report: RunReport) -> None:
         self._from_start[tree] = report
         while len(self._from_start) > KNOWN_TREES:
@@ -475,7 +495,7 @@ class DialogueManager:
             return None
         try:
             return fresh.result()
-        except Exception:  # a second world that cannot open does not fail the visible run
+        except Exception:  # a second world that cannot open (or a check cancelled) does not fail the visible run
             return None
 
     def _reset_scene(self, intent: ResetScene, turn: Turn) -> None:

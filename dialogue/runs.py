@@ -95,7 +95,7 @@ class FreshCheck:
         self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="btuf-fresh")
         self._world: Any = None
         self._used = False  # the world has run since it was built or reset
-        self._halt = threading.Event()
+        self._halts: set[threading.Event] = set()  # one per check not finished yet
         self._closed = False
 
     def prepare(self) -> None:
@@ -103,19 +103,34 @@ class FreshCheck:
         self._later(self._ready)
 
     def start(self, tree: Tree) -> "Future[RunReport]":
-        """Run `tree` from the scenario's start; the future gives its report (or the error that stopped it)."""
-        self._halt.clear()
-        return self._worker.submit(self._check, tree)
+        """Run `tree` from the scenario's start; the future gives its report (or the error that stopped it).
+
+        Cancelling the future stops that check between two ticks (or before it starts).
+        """
+        halt = threading.Event()
+        self._halts.add(halt)
+        future = self._worker.submit(self._check, tree, halt)
+        future.add_done_callback(lambda f: self._halts.discard(halt))
+        original = future.cancel
+
+        def cancel() -> bool:
+            halt.set()
+            return original()
+
+        future.cancel = cancel  # type: ignore[method-assign]
+        return future
 
     def stop(self) -> None:
-        self._halt.set()
+        """Stop every check that has not finished."""
+        for halt in list(self._halts):
+            halt.set()
 
     def close(self) -> None:
         """Stop any check, then close the second world (waits for the background thread)."""
         if self._closed:
             return
         self._closed = True
-        self._halt.set()
+        self.stop()
         self._worker.submit(self._close_world)
         self._worker.shutdown(wait=True, cancel_futures=False)
 
@@ -130,12 +145,12 @@ class FreshCheck:
             self._used = False
         return self._world
 
-    def _check(self, tree: Tree) -> RunReport:
+    def _check(self, tree: Tree, halt: threading.Event) -> RunReport:
         world = self._ready()
         self._used = True
 
         def each_tick(runner: Runner) -> None:
-            if self._halt.is_set():
+            if halt.is_set():
                 runner.stop()
 
         try:

@@ -3,9 +3,11 @@
 Run with `make bench` (or `.venv/bin/python tests/benchmarks/bench_dialogue.py`).
 Reports, for every typed line that did not run the arm, the time from the
 line to its reply with the tree's picture rendered (p50, p95, max), and the
-teaching effort of the thesis's phases (AC, turns, TBTN). Asserts nothing.
+teaching effort of the thesis's phases (AC, turns, TBTN), and what the
+check from a fresh scene adds to the reply of phase 2's "try again" (the
+same transcript with and without the second world). Asserts nothing.
 Targets (issue 4): p95 < 150 ms; phase 1 in <= 2 AC, phase 2 in 1 AC;
-TBTN <= 13 and <= 17.
+TBTN <= 13 and <= 17. Issue 17: the fresh check adds <= 0.5 s for the phase-2 tree.
 """
 
 from __future__ import annotations
@@ -21,7 +23,8 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from btuf import TreeStore, files  # noqa: E402
-from dialogue.session import SessionOptions, open_session  # noqa: E402
+from dialogue.manager import DialogueManager  # noqa: E402
+from dialogue.session import SessionOptions, open_session, world_factory  # noqa: E402
 from dialogue.transcript import read_transcript, replay  # noqa: E402
 from skills import load_registry  # noqa: E402
 
@@ -78,5 +81,45 @@ def main() -> None:
               f"turns {s['turns']}, TBTN {s['tbtn']} (target <= {target_tbtn}), runs {s['runs']}, last run {s['outcome']}")
 
 
+def fresh_check_cost(rounds: int = 3, pause: float = 0.0) -> None:
+    """Phase 2's "try again" (a success from a world the failed run changed) with and without the fresh check.
+
+    `pause` is the time between the fix's reply and "try again": 0 for lines back to back (the worst case, as
+    in a replay), a few seconds for a person reading the reply and typing.
+    """
+    registry = load_registry(plugins=False)
+    path = TRANSCRIPTS / "phase2.txt"
+    start = files.load(ROOT / "trees" / "pick_inspect_place.yaml", registry)
+    timings: dict[bool, list[float]] = {True: [], False: []}
+    runs: dict[bool, list[float]] = {True: [], False: []}
+    with tempfile.TemporaryDirectory() as scratch:
+        for round_ in range(rounds):
+            for checked in (False, True):
+                folder = Path(scratch) / f"{round_}-{checked}"
+                manager = DialogueManager(registry, folder / "session", store=TreeStore(folder / "store"), start=start,
+                                          world_factory=world_factory("obstacle", 0, False), pictures=True,
+                                          fresh_world_factory=world_factory("obstacle", 0, False) if checked else None)
+                for line in read_transcript(path):
+                    if line.kind != "say":
+                        continue
+                    if line.text == "try again":
+                        time.sleep(pause)
+                    started = time.perf_counter()
+                    turn = manager.handle(line.text)
+                    if line.text == "try again":
+                        timings[checked].append(time.perf_counter() - started)
+                        runs[checked].append(turn.run_reports[0].sim_seconds)
+                        assert (turn.run_reports[0].fresh_outcome == "success") is checked
+                manager.close()
+    without, with_ = statistics.median(timings[False]), statistics.median(timings[True])
+    print(f"Fresh-scene check, phase 2's 'try again' {pause:.0f} s after the fix's reply "
+          f"({rounds} rounds; {statistics.median(runs[True]):.1f} s simulated):")
+    print(f"  reply without the check {without * 1000:.0f} ms, with it {with_ * 1000:.0f} ms: "
+          f"adds {(with_ - without) * 1000:.0f} ms (median; target <= 500 ms)")
+    print(f"  each round, added: {', '.join(f'{(b - a) * 1000:.0f} ms' for a, b in zip(timings[False], timings[True]))}")
+
+
 if __name__ == "__main__":
     main()
+    fresh_check_cost(pause=0.0)
+    fresh_check_cost(pause=3.0)

@@ -57,3 +57,20 @@ def test_undo_too_far_says_how_far(registry):
     history.apply([AddAction("FreeArmFromUnderneathTable")], registry)
     with pytest.raises(HistoryError, match="at most 1 steps"):
         history.undo(3)
+
+
+def test_a_commit_journals_its_details_and_a_run_is_journaled(tmp_path, registry):
+    from btuf import Journal, RunReport
+
+    journal = Journal.open(tmp_path / "journal.jsonl")
+    history = History(new_tree(), journal)
+    history.apply([AddAction("FreeArmFromUnderneathTable")], registry)
+    tree = history.current
+    history.commit(tree, "add reach object", {"phrase": "add reech objct", "via": "typed", "heard": None,
+                                              "op": "undo", "tree": {}})  # the record's own keys cannot be replaced
+    history.record_run(RunReport("failure", failed_node="step 1", reason="It failed.", fresh_outcome=None))
+    records = Journal.open(tmp_path / "journal.jsonl", read_only=True).records
+    assert records[-2]["op"] == "commit" and records[-2]["phrase"] == "add reech objct" and "heard" not in records[-2]
+    assert records[-2]["label"] == "add reach object" and records[-2]["tree"]["name"] == tree.name
+    assert records[-1] == {"op": "run", "outcome": "failure", "failed_node": "step 1", "reason": "It failed."}
+    assert History.recover(Journal.open(tmp_path / "journal.jsonl", read_only=True), new_tree()).current == tree

@@ -104,3 +104,10 @@ def test_no_temp_files_are_made(phase1, registry, tmp_path, monkeypatch):
     picture = render(phase1, tmp_path / "tree.svg", registry)
     assert picture.image.read_bytes().startswith(b"<?xml")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["tree.dot", "tree.svg"]
+
+
+def test_outlined_nodes_get_a_thick_outline(phase2, registry):
+    chain = next(n for n in phase2.nodes() if n.skill == "RemoveObstacleWithGripper")
+    graph = to_dot(phase2, registry, outlined={chain.id})
+    outlined = [n for n in graph.get_nodes() if n.get("penwidth") == "3"]
+    assert [n.get_name().strip('"') for n in outlined] == [chain.id]

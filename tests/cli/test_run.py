@@ -55,3 +55,13 @@ def test_gui_without_a_display_is_a_message(monkeypatch):
     result = btuf("run", TREES / "subtask1.yaml", "--gui")
     assert result.returncode == 1
     assert result.stderr.strip() == "btuf: There is no display to show the arm on (DISPLAY is not set); run without --gui."
+
+
+def test_fresh_checks_a_run_from_a_changed_world_from_the_start():
+    result = btuf("run", TREES / "pick_inspect_place.yaml", "--runs", "2", "--fresh", "--json")
+    assert result.returncode == 0, result.stderr
+    first, second = json.loads(result.stdout)
+    assert first["fresh_outcome"] is None  # it started from the start: it is its own check
+    assert second["outcome"] == "success" and second["executed"] == ["Idler"] and second["fresh_outcome"] == "success"
+    plain = json.loads(btuf("run", TREES / "pick_inspect_place.yaml", "--json", "--no-picture").stdout)
+    assert plain["fresh_outcome"] is None

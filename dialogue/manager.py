@@ -29,8 +29,10 @@ core journal before it is acknowledged, with the words it came from (as
 typed or heard, and in the canonical phrase), and every run is journaled
 after it, so `btuf history` can tell which fix followed which failure.
 
-About 400 lines, over the usual 350: the states, their transitions and the
-handler of every intent are one machine, and read best in one file.
+About 540 lines, over the usual 350: the states, their transitions and the
+handler of every intent are one machine, and read best in one file. The
+bookkeeping of outcomes from the start (`_from_start`, `_checking`) is the
+part that could move out next, beside `runs.FreshCheck`.
 """
 
 from __future__ import annotations

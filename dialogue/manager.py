@@ -432,8 +432,6 @@ class DialogueManager:
             report = self.running.run()
         finally:
             self.running = None
-        if self._fresh is not None and not self._scene_changed:
-            self._fresh.prepare()  # the second world is built while the person reads the reply
         self._scene_changed = self._scene_changed or report.ticks > 0
         checked = self._fresh_result(fresh, report) if fresh is not None else known if not from_start else None
         self._checking = None

@@ -81,12 +81,12 @@ def with_fresh(report: RunReport, fresh: RunReport | None) -> RunReport:
 class FreshCheck:
     """The tree run from the scenario's start in a second, headless world, beside the visible run.
 
-    One background thread owns the second world: it builds it (`prepare`,
-    early, so the first check does not wait for it), runs each check, and
-    puts the world back to the start right after, while the conversation
-    goes on. The run uses the same skills, seed and collision accounting
-    as the visible one, and nothing of it is narrated. `stop` ends a check
-    between two ticks.
+    One background thread owns the second world: it builds it when the
+    first check needs it, runs each check, and puts the world back to the
+    start right after, while the conversation goes on. The run uses the
+    same skills, seed and collision accounting as the visible one, and
+    nothing of it is narrated. Cancelling a check's future, or `stop`,
+    ends it between two ticks.
     """
 
     def __init__(self, world_factory: Callable[[], Any], registry: SkillRegistry) -> None:
@@ -97,10 +97,6 @@ class FreshCheck:
         self._used = False  # the world has run since it was built or reset
         self._halts: set[threading.Event] = set()  # one per check not finished yet
         self._closed = False
-
-    def prepare(self) -> None:
-        """Build the second world now, in the background (idempotent)."""
-        self._later(self._ready)
 
     def start(self, tree: Tree) -> "Future[RunReport]":
         """Run `tree` from the scenario's start; the future gives its report (or the error that stopped it).

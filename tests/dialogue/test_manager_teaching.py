@@ -119,7 +119,7 @@ def test_the_first_run_and_a_run_after_reset_are_their_own_check_from_the_start(
     assert manager.handle("run it").run_reports[0].fresh_outcome is None
     manager.handle("reset the scene")
     assert manager.handle("run it").run_reports[0].fresh_outcome is None
-    assert len(skills.worlds) == 2  # the visible world, and the second one built after the first run
+    assert len(skills.worlds) == 1  # no check from the start was needed, so no second world was built
 
 
 def test_a_tree_known_from_the_start_is_not_checked_again(tmp_path):
@@ -129,8 +129,7 @@ def test_a_tree_known_from_the_start_is_not_checked_again(tmp_path):
     before = len(skills.log)
     report = manager.handle("run it again").run_reports[0]
     assert report.fresh_outcome == "success"
-    fresh = skills.worlds[1]
-    assert fresh.sim_seconds == 0.0  # the second world never ran: the outcome from the start was known
+    assert len(skills.worlds) == 1  # no second world: the outcome from the start was known
     assert len(skills.log) > before
 
 

@@ -21,7 +21,7 @@ import shutil
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping
+from typing import AbstractSet, Mapping
 
 import pydot
 
@@ -186,9 +186,14 @@ def _html(text: str) -> str:
     return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
 
 
+OUTLINE_COLOUR = "#1f5fbf"  # nodes a change added (`btuf history --picture N`)
+
+
 def to_dot(tree: Tree, registry: SkillRegistry | None = None, statuses: Mapping[str, str] | None = None,
-           *, outcome: str | None = None, legend: bool = True) -> pydot.Dot:
-    """The tree as a pydot graph, top to bottom, children in order, with the legend under it."""
+           *, outcome: str | None = None, legend: bool = True, outlined: AbstractSet[str] = frozenset()) -> pydot.Dot:
+    """The tree as a pydot graph, top to bottom, children in order, with the legend under it.
+
+    The nodes in `outlined` get a thick blue outline (what a change added)."""
     names = addresses(tree)
     statuses = shown_statuses(tree, statuses, outcome)
     graph = pydot.Dot(graph_type="digraph", rankdir="TB", ordering="out", nodesep="0.25", ranksep="0.4")
@@ -207,6 +212,8 @@ def to_dot(tree: Tree, registry: SkillRegistry | None = None, statuses: Mapping[
             label = f"{number} {_composite_text(node)}" if number else _composite_text(node)
             shape = "box" if node.kind is not Kind.INVERTER else "diamond"
             extra = {"fontsize": "12", "style": "filled,bold"}
+        if node.id in outlined:
+            extra.update(color=f'"{OUTLINE_COLOUR}"', penwidth="3")
         graph.add_node(pydot.Node(node.id, label=f'"{_dot_escape(label)}"', shape=shape, fillcolor=fill, **extra))
         for child in node.children:
             graph.add_edge(pydot.Edge(node.id, child.id, arrowhead="none"))
@@ -230,7 +237,8 @@ _warned_missing = False
 
 
 def render(tree: Tree, path: str | Path, registry: SkillRegistry | None = None,
-           statuses: Mapping[str, str] | None = None, outcome: str | None = None) -> Picture:
+           statuses: Mapping[str, str] | None = None, outcome: str | None = None,
+           outlined: AbstractSet[str] = frozenset()) -> Picture:
     """Write PATH (.png or .svg; no suffix means .png) and PATH's .dot beside it.
 
     Without Graphviz only the .dot is written, and `note` says — once per
@@ -246,7 +254,7 @@ def render(tree: Tree, path: str | Path, registry: SkillRegistry | None = None,
             f"BTUF draws pictures as {' or '.join('.' + f for f in FORMATS)}, not .{fmt}: give a name such as "
             f"{path.with_suffix('.png').name}."
         )
-    graph = to_dot(tree, registry, statuses, outcome=outcome)
+    graph = to_dot(tree, registry, statuses, outcome=outcome, outlined=outlined)
     dot_text = graph.to_string()
     dot_path = path.with_suffix(".dot")
     write_regular_file(dot_path, dot_text.encode("utf-8"))

@@ -26,7 +26,7 @@ from typing import Any, ClassVar, Iterable, NoReturn, Union
 
 __all__ = [
     "Intent", "AddAction", "AddCondition", "AddChain", "Remove", "Move", "AddAlternative", "Undo", "Redo", "New", "Save",
-    "Load", "Execute", "Stop", "Show", "ListSkills", "Help", "Yes", "No", "INTENTS",
+    "Load", "Execute", "Stop", "Show", "ListSkills", "Help", "Yes", "No", "ResetScene", "History", "INTENTS",
     "AtIndex", "BeforeSkill", "AfterSkill", "Position", "StepNumber", "ConditionNumber", "AlternativeNumber", "SkillName",
     "LastStep", "Target", "is_edit", "changes_tree", "is_destructive", "is_answer", "intents_to_json",
     "ResetScene", "History", "intent_from_json", "position_from_json", "target_from_json",

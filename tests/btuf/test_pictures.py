@@ -170,3 +170,10 @@ def test_a_stopped_or_unfinished_run_keeps_running_as_running(phase1, registry):
     statuses = {phase1.root.id: "running", place.id: "running"}
     assert render_module.shown_statuses(phase1, statuses) == statuses  # still going
     assert render_module.shown_statuses(phase1, statuses, "stopped")[place.id] == "running"
+
+
+def test_outlined_nodes_get_a_thick_outline(phase2, registry):
+    chain = next(n for n in phase2.nodes() if n.skill == "RemoveObstacleWithGripper")
+    graph = to_dot(phase2, registry, outlined={chain.id})
+    outlined = [n for n in graph.get_nodes() if n.get("penwidth") == "3"]
+    assert [n.get_name().strip('"') for n in outlined] == [chain.id]

@@ -304,7 +304,8 @@ class DialogueManager:
         words = _Said(turn.said, turn.heard)
         if parsed.pending:  # a reading outside the grammar: read back, done only on "yes"
             pending = tuple(i for i in parsed.pending if not is_answer(i))  # "no, step 4": the corrected edit
-            self._ask(parsed.question or "Shall I?", lambda t: self._act_pending(pending, t, words), turn, pending)
+            label = parsed.text if parsed.text and parsed.text != turn.said else None  # "Did you mean X?": X is the change
+            self._ask(parsed.question or "Shall I?", lambda t: self._act_pending(pending, t, words, label), turn, pending)
         elif parsed.question and not parsed.text.strip() or (parsed.question and not parsed.suggestions and not parsed.corrections
                                                             and parsed.confidence == 0):
             turn.replies.append(parsed.question)  # two meanings ("reset"): the person says which
@@ -317,10 +318,10 @@ class DialogueManager:
             tries = " or ".join(f"'{s}'" for s in parsed.suggestions[:3])
             turn.replies.append(f"Sorry, I did not understand that. You could say {tries}. Say 'help' for more.")
 
-    def _act_pending(self, intents: tuple[Intent, ...], turn: Turn, said: _Said) -> None:
+    def _act_pending(self, intents: tuple[Intent, ...], turn: Turn, said: _Said, label: str | None = None) -> None:
         """Do what a confirmed read-back proposed; `said` is what the person said to get there."""
         turn.intents = list(intents)
-        self._act(list(intents), turn, said)
+        self._act(list(intents), turn, said, label)
 
     def _act_on_text(self, text: str, turn: Turn, words: _Said) -> None:
         """Act on `text` (a reading confirmed by "yes"); `words` are what was said to get there."""

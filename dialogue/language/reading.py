@@ -71,8 +71,10 @@ class Reader:
                 return problem
             corrected = bool(parsed.corrections) and list(tolerant.intents) != [i.to_json() for i in parsed.intents]
             refused = self._refused(parsed, tree) and self._takes(tolerant, tree)
-            if tolerant.intents and (corrected or self._differs(parsed, tolerant, situation) or refused):
+            if tolerant.intents and (corrected or refused):
                 return self._from_reading(tolerant, text, tree)
+            if tolerant.intents and self._differs(parsed, tolerant, situation):
+                return self._first_means_before_the_failure(parsed, situation)
             return self._situated(parsed, situation)
         if parsed.question and tolerant.intents:
             suggested = self._situated(self.understanding.parse(parsed.text, tree), situation)
@@ -106,6 +108,13 @@ class Reader:
         """The tolerant reading's edits can be made (else the grammar's refusal says more)."""
         edits = [intent_from_json(i) for i in reading.intents if i["intent"] in ("add_action", "add_condition", "add_chain", "remove", "move")]
         return tree is None or not edits or can_apply(tree, edits, self.registry, self.store)
+
+    @staticmethod
+    def _first_means_before_the_failure(parsed: Understood, situation: Situation) -> Understood:
+        """A grammar sentence said "first" while a failure waits: the same edit, placed before the failed step."""
+        intents = [intent_from_json({**i.to_json(), "at": {"before": situation.failed_step}})
+                   if i.name in ("add_action", "add_chain") and i.get("at") == {"index": 1} else i for i in parsed.intents]
+        return replace(parsed, intents=intents)
 
     @staticmethod
     def _situated(parsed: Understood, situation: Situation) -> Understood:

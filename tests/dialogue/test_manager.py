@@ -214,7 +214,7 @@ def test_fuzz_lines_always_get_a_reply_and_change_nothing_unless_understood(tmp_
     manager = manager_for(tmp_path_factory.mktemp("fuzz"))
     for line in lines:
         before = manager.tree
-        parsed = manager.understanding.parse(line, before)
+        parsed = manager.reader.read(line, before, manager.situation())  # how the dialogue reads it
         turn = manager.handle(line)
         assert turn.reply  # always an answer
         if manager.tree != before:

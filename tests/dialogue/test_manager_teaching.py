@@ -258,7 +258,7 @@ def test_what_did_i_change_tells_the_last_three_changes_and_the_failures_they_fo
         "The last 3 changes you taught:",
         "2. remove step 7; the next run failed at step 1: I could not reach the object: the arm is still under the table.",
         "3. remove step 1; the next run failed at step 1: I could not reach the object: the arm is still under the table.",
-        "4. add free arm, after a run that failed at step 1: I could not reach the object: the arm is still under "
+        "4. add free arm before reach object ('add free arm'), after a run that failed at step 1: I could not reach the object: the arm is still under "
         "the table; the next run succeeded from the start.",
     ]
     history = TeachingHistory.from_records(journal(manager), manager.registry)
@@ -303,7 +303,8 @@ def test_the_history_of_phases_1_and_2_lists_the_fix_against_the_failure(tmp_pat
     second = TeachingHistory.from_records(journal(phase2), registry)
     [fix] = second.edits
     assert fix.said == "check if obstacle removed, otherwise remove obstacle"
-    assert fix.canonical == "check if obstacle removed, otherwise remove obstacle"
+    # placed where the failure was, so the canonical phrase says where
+    assert fix.canonical == "check if obstacle removed, otherwise remove obstacle before reach object"
     assert fix.diff.describe() == ["added step 2: remove obstacle (check: obstacle removed)"]
     assert (fix.followed.outcome, fix.followed.failed_node) == ("failure", "step 2")
     assert fix.followed.reason.startswith("I could not reach the object: an obstacle is in the way")

@@ -40,7 +40,7 @@ def test_every_order_made_from_the_lexicon_is_read_as_its_skill(order, polite, w
     first, _, rest = verb.partition(" ")
     if thing in ("", "arm"):
         said = verb
-    elif " the " in f" {rest} ":  # "set the cup on the table": what, then where
+    elif rest.startswith(("on ", "onto ", "back on ")):  # "set the cup on the table": what, then where
         said = f"{first} {said_thing} {rest}"
     else:
         said = f"{verb} {said_thing}"

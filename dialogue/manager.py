@@ -35,8 +35,11 @@ from enum import Enum
 from pathlib import Path
 from typing import Any, Callable
 
-from btuf import AmbiguousTarget, BTUFError, History, Journal, RunReport, Runner, TreeStore, new_tree, render, text_tree
+from btuf import (
+    AmbiguousTarget, BTUFError, History, Journal, OutputError, RunReport, Runner, TreeStore, new_tree, render, text_tree,
+)
 from btuf.guided import behaviours, plural, steps_node
+from btuf.store import slug
 from btuf.model import Tree
 from btuf.registry import SkillRegistry
 
@@ -112,19 +115,26 @@ class DialogueManager:
     def __init__(self, registry: SkillRegistry, session_dir: str | Path, *, store: TreeStore | None = None,
                  world_factory: Callable[[], Any] | None = None, start: Tree | None = None,
                  narrate: Callable[[str], None] | None = None, should_stop: Callable[[], bool] | None = None,
-                 pictures: bool = True) -> None:
+                 pictures: bool = True, session: Any = None) -> None:
         self.registry = registry
         self.session_dir = Path(session_dir)
         self.store = store or TreeStore()
         self.world_factory = world_factory
         self.narrate = narrate or (lambda line: None)
         self.should_stop = should_stop or (lambda: False)
-        self.pictures = pictures
-        self.session_dir.mkdir(parents=True, exist_ok=True)
-        journal = Journal.open(self.session_dir / "journal.jsonl")
+        # `session` (dialogue.session.Session): the journal, the files and the lock of a session opened
+        # safely; without it, the folder is used as it is (tests).
+        self.session = session
+        if session is not None:
+            journal = session.journal
+            self.pictures = pictures and not journal.read_only
+        else:
+            self.pictures = pictures
+            self.session_dir.mkdir(parents=True, exist_ok=True)
+            journal = Journal.open(self.session_dir / "journal.jsonl")
         self.restored = len([r for r in journal.records if r.get("op") != "start"])
         self.history = History.recover(journal, start or new_tree("new task"))
-        if start is not None and self.restored == 0 and self.history.current != start:
+        if start is not None and self.restored == 0 and self.history.current != start and not journal.read_only:
             self.history.commit(start, "start")
         self.understanding = Understanding(registry, self.store.names())
         self._world = None
@@ -132,6 +142,7 @@ class DialogueManager:
         self._question: _Question | None = None  # set exactly while ASKING
         self._failure: _Failure | None = None  # set while TEACHING (and kept while a question is asked then)
         self.saved_as: str | None = None
+        self.replace_saved = False  # saving over another saved tree replaces it without asking (--force)
         self.unsaved = False
         self.turns = 0
         self.ac = 0
@@ -191,6 +202,8 @@ class DialogueManager:
         if self._world is not None and hasattr(self._world, "close"):
             self._world.close()
         self._world = None
+        if self.session is not None:
+            self.session.close()  # the journal, then the lock
 
     # -- the states ------------------------------------------------------------------------
 
@@ -309,20 +322,36 @@ class DialogueManager:
 
     def _save(self, intent: Save, turn: Turn) -> None:
         name = intent.tree_name or self.saved_as or self.tree.name
-        path = self.store.save(self.tree, name)
-        self.saved_as, self.unsaved = name, False
-        self.understanding = Understanding(self.registry, self.store.names())  # the new name can be said
-        turn.replies.append(f"Saved as '{name}' ({path}).")
+
+        def save(t: Turn) -> None:
+            path = self.store.save(self.tree, name, replace=True)
+            self.saved_as, self.unsaved = name, False
+            self.understanding = Understanding(self.registry, self.store.names())  # the new name can be said
+            t.replies.append(f"Saved as '{name}' ({path}).")
+
+        # The tree this session saved or loaded is updated without asking (its versions are kept).
+        ours = self.saved_as is not None and slug(self.saved_as) == slug(name)
+        taken = None if self.replace_saved or ours else self.store.taken(name)
+        if taken is None:
+            save(turn)
+            return
+        steps = f"{plural(taken.steps, 'step')}, " if taken.steps is not None else ""
+        self._ask(f"'{taken.existing}' is already saved ({steps}{taken.path}); replace it?", save, turn)
 
     def _load(self, intent: Load, turn: Turn) -> None:
         name = self.store.find(intent.tree_name)
+        previous = intent.previous  # "load the previous pick and place": the version saved before it
 
         def load(t: Turn) -> None:
-            tree = self.store.load(name, self.registry)
-            self.history.commit(tree, f"loaded '{name}'")
+            if previous:
+                tree = self.store.load_previous(name, previous, self.registry)
+                label = f"the version of '{name}' saved before the last"
+            else:
+                tree, label = self.store.load(name, self.registry), f"'{name}'"
+            self.history.commit(tree, f"loaded {label}")
             self.saved_as, self.unsaved = name, False
             self._stop_teaching()
-            t.replies.append(f"Loaded '{name}'.")
+            t.replies.append(f"Loaded {label}.")
             self._show(t)
 
         self._unsaved_guard(f"Load '{name}'", load, turn)
@@ -387,11 +416,17 @@ class DialogueManager:
         if self.pictures:
             self._picture_count += 1
             kind = "run" if run else "tree"
-            picture = render(self.tree, self.session_dir / "pictures" / f"{self._picture_count:03d}-{kind}.png",
-                             self.registry, statuses)
-            turn.picture = str(picture.image or picture.dot)
-            if picture.note:
-                turn.replies.append(picture.note)
+            name = f"pictures/{self._picture_count:03d}-{kind}.png"
+            try:
+                where = self.session.picture(name) if self.session is not None else self.session_dir / name
+                picture = render(self.tree, where, self.registry, statuses)
+            except OutputError as error:  # a full disk: the change is on disk already, so say so and go on
+                kept = " (the change was kept in the journal)" if turn.changed else ""
+                turn.replies.append(f"I could not draw the tree: {error.message.rstrip('.')}{kept}.")
+            else:
+                turn.picture = str(picture.image or picture.dot)
+                if picture.note:
+                    turn.replies.append(picture.note)
         if say:
             steps = len(steps_node(behaviours(self.tree)[0]).children) if behaviours(self.tree) else 0
             turn.replies.append(f"This is '{self.saved_as or self.tree.name}': {plural(steps, 'step')}, {self.tree.tbtn} nodes.")

@@ -17,14 +17,16 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from btuf import BTUFError, TreeStore
+from btuf import BTUFError, Journal, OwnedFolder, SessionLock, TreeStore, lock_session
+from btuf.errors import SessionError
+from btuf.lock import LOCK_NAME
 from btuf.model import Tree
 from btuf.registry import SkillRegistry
 
 from .manager import DialogueManager, Turn
 from .transcript import Replay, TranscriptLine, read_transcript, replay
 
-__all__ = ["SessionOptions", "world_factory", "open_session", "run_transcript", "speak_transcript"]
+__all__ = ["SessionOptions", "Session", "open_folder", "world_factory", "open_session", "run_transcript", "speak_transcript"]
 
 
 @dataclass(frozen=True)
@@ -43,6 +45,8 @@ class SessionOptions:
     asr: str = "pocketsphinx"  # the recogniser for audio lines
     vosk_model: str | None = None  # a Vosk model folder, for asr="vosk"
     speaker: str | None = None  # an enrolled speaker's adapted model (btuf enrol)
+    read_only: bool = False  # look at the session without taking it (no lock, nothing written)
+    force: bool = False  # saving over a saved tree replaces it without asking (scripts)
 
 
 def world_factory(scenario: str, seed: int, gui: bool) -> Callable[[], Any]:
@@ -56,13 +60,85 @@ def world_factory(scenario: str, seed: int, gui: bool) -> Callable[[], Any]:
     return make
 
 
-def open_session(options: SessionOptions) -> DialogueManager:
-    """The dialogue manager for `options`, restoring the session in its folder if there is one."""
+JOURNAL_NAME = "journal.jsonl"
+# What a session folder written by a BTUF from before owned folders holds; such a folder is
+# taken over to be resumed (its files are kept and never cleaned).
+OLDER_SESSION_FILES = frozenset({JOURNAL_NAME, "pictures", "final.yaml", "voice", LOCK_NAME})
+
+
+@dataclass
+class Session:
+    """An open session folder: its journal, what BTUF wrote there, and its lock (None when read-only)."""
+
+    path: Path
+    journal: Journal
+    folder: OwnedFolder | None
+    lock: SessionLock | None
+
+    @property
+    def read_only(self) -> bool:
+        return self.lock is None
+
+    def file(self, relative: str) -> Path:
+        """A path for a file BTUF writes in the session, recorded so that a fresh start removes it."""
+        if self.folder is None:
+            raise SessionError("This session is open read-only, so nothing is written in it.")
+        return self.folder.file(relative)
+
+    def picture(self, relative: str) -> Path:
+        """Where a picture goes; the .dot that `render` writes beside it is recorded too."""
+        self.file(str(Path(relative).with_suffix(".dot")))
+        return self.file(relative)
+
+    def close(self) -> None:
+        """Close the journal and give the session up (idempotent)."""
+        self.journal.close()
+        if self.lock is not None:
+            self.lock.release()
+
+
+def open_folder(path: str | Path, *, fresh: bool = False, read_only: bool = False) -> Session:
+    """Open the session folder `path`: claimed (never someone else's), locked, cleaned if `fresh`, journaled.
+
+    The order matters: the lock comes before cleaning, so another BTUF's live
+    session is never emptied. `fresh` removes only what BTUF recorded writing
+    there. Read-only touches nothing: no marker, no lock, no journal write.
+    Raises `WriteRefused` (a folder of other files), `SessionLocked` (open in
+    another BTUF), `JournalDamaged` (a damaged record in the middle).
+    """
+    path = Path(path)
+    if read_only:
+        return Session(path, Journal.open(path / JOURNAL_NAME, read_only=True), None, None)
+    # A fresh start never adopts an unmarked folder: its old journal would be replayed, not replaced.
+    folder = OwnedFolder.claim(path, adopt=() if fresh else OLDER_SESSION_FILES)
+    lock = lock_session(path)
+    try:
+        if fresh:
+            folder.clean()
+        journal = Journal.open(folder.file(JOURNAL_NAME))
+    except BaseException:
+        lock.release()
+        raise
+    return Session(path, journal, folder, lock)
+
+
+def open_session(options: SessionOptions, *, fresh: bool = False) -> DialogueManager:
+    """The dialogue manager for `options`, restoring the session in its folder if there is one.
+
+    `fresh` starts from nothing (a replay without `resume`); `options.read_only` only looks.
+    """
     registry = options.registry or _default_registry()
     store = options.store if options.store is not None else TreeStore()
-    return DialogueManager(registry, Path(options.folder), store=store,
-                           world_factory=world_factory(options.scenario, options.seed, options.gui),
-                           start=options.start, narrate=options.narrate)
+    session = open_folder(options.folder, fresh=fresh, read_only=options.read_only)
+    try:
+        manager = DialogueManager(registry, Path(options.folder), store=store,
+                                  world_factory=world_factory(options.scenario, options.seed, options.gui),
+                                  start=options.start, narrate=options.narrate, session=session)
+    except BaseException:
+        session.close()
+        raise
+    manager.replace_saved = options.force
+    return manager
 
 
 def _default_registry() -> SkillRegistry:
@@ -71,10 +147,6 @@ def _default_registry() -> SkillRegistry:
     return load_registry()
 
 
-def _fresh(options: SessionOptions) -> None:
-    folder = Path(options.folder)
-    if folder.exists() and not options.resume:
-        shutil.rmtree(folder)  # a replay starts from nothing, whatever ran there before
 
 
 def _listener(manager: DialogueManager, options: SessionOptions) -> Callable[[str], Any]:
@@ -99,8 +171,7 @@ def run_transcript(path: str | Path, options: SessionOptions, *,
                    on_turn: Callable[[TranscriptLine, Turn], None] | None = None) -> tuple[DialogueManager, Replay]:
     """Replay one transcript in a fresh session (or the one in the folder, with `resume`); returns (manager, result)."""
     lines = read_transcript(path)
-    _fresh(options)
-    manager = open_session(options)
+    manager = open_session(options, fresh=not options.resume)
     try:
         result = replay(manager, lines, on_input=on_input, on_turn=on_turn, listen=_listener(manager, options))
     finally:
@@ -124,17 +195,14 @@ def speak_transcript(path: str | Path, options: SessionOptions, *,
     if shutil.which("espeak-ng") is None:
         raise BTUFError("The spoken demo needs espeak-ng to speak the operator's lines (sudo apt-get install espeak-ng).")
     lines = read_transcript(path)
-    _fresh(options)
-    manager = open_session(options)
+    manager = open_session(options, fresh=True)
     recognizer = make_recognizer("pocketsphinx", manager.understanding)
-    voice_dir = Path(options.folder) / "voice"
-    voice_dir.mkdir(parents=True, exist_ok=True)
     count = 0
 
     def say(text: str, rate: int = 150):
         nonlocal count
         count += 1
-        audio = espeak(text, voice_dir / f"{count:03d}.wav", rate=rate)
+        audio = espeak(text, manager.session.file(f"voice/{count:03d}.wav"), rate=rate)
         if on_say is not None:
             on_say(text)
         heard = listen(recognizer, manager.understanding, audio, manager.tree)

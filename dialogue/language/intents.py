@@ -204,8 +204,16 @@ class AddAlternative(_WithTreeName):
     name = "add_alternative"
 
 
+@dataclass(frozen=True)
 class Load(_WithTreeName):
     name = "load"
+    previous: int = 0  # "load the previous X": the version saved before the current one (1)
+
+    def to_json(self) -> dict[str, Any]:
+        data = super().to_json()
+        if self.previous:
+            data["previous"] = self.previous
+        return data
 
 
 @dataclass(frozen=True)

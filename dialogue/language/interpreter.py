@@ -189,4 +189,5 @@ class Interpreter:
         return [Save(name.value if name else None)]
 
     def load(self, match: Match) -> list[Intent]:
-        return [Load(match.find("tree_name").value)]
+        name = match.find("tree_name")
+        return [Load(name.value, previous=1 if "previous" in match.words[: name.start - match.start] else 0)]

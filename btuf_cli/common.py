@@ -12,14 +12,15 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from btuf import BTUFError, TreeStore, render
+from btuf import BTUFError, JournalDamaged, TreeStore, render
 from btuf.registry import SkillRegistry
 from btuf.store import default_store_dir
 
 __all__ = [
     "EXIT_OK", "EXIT_ERROR", "EXIT_FAILED", "EXIT_NOT_UNDERSTOOD", "EXIT_INTERNAL", "EXIT_INTERRUPTED",
     "registry", "store", "data_dir", "report_json", "draw", "report_picture", "print_input", "print_turn",
-    "add_world_options", "add_store_option", "add_asr_options",
+    "add_world_options", "add_store_option", "add_asr_options", "sessions_dir", "history_file",
+    "with_repair_hint",
 ]
 
 EXIT_OK = 0
@@ -45,6 +46,27 @@ def store(folder: str | None) -> TreeStore:
 def data_dir() -> Path:
     """The user's BTUF data folder (saved trees, sessions, typing history)."""
     return default_store_dir().parent
+
+
+def sessions_dir(args: argparse.Namespace) -> Path:
+    """Where chat sessions live: --sessions DIR, else beside --store's trees, else the data folder."""
+    if getattr(args, "sessions", None):
+        return Path(args.sessions)
+    if getattr(args, "store", None):
+        return Path(args.store) / "sessions"
+    return data_dir() / "sessions"
+
+
+def history_file(args: argparse.Namespace) -> Path:
+    """The typing history of `chat`, kept with the sessions (so --store and --sessions hold it too)."""
+    if getattr(args, "sessions", None):
+        return Path(args.sessions) / "chat_history"
+    return sessions_dir(args).parent / "chat_history"
+
+
+def with_repair_hint(error: JournalDamaged, command: str) -> BTUFError:
+    """A damaged journal's message with the exact command that mends it."""
+    return BTUFError(f"{error.message} To repair it: {command}")
 
 
 def report_json(report) -> dict[str, Any]:

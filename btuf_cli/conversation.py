@@ -10,12 +10,16 @@ when nothing runs. The session's wiring is `dialogue.session`'s.
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 import threading
 from pathlib import Path
 
-from .common import EXIT_OK, add_asr_options, add_store_option, add_world_options, data_dir, registry, store
+from btuf import JournalDamaged, session_folder
+
+from .common import (EXIT_OK, add_asr_options, add_store_option, add_world_options, history_file, registry, sessions_dir,
+                     store, with_repair_hint)
 
 
 
@@ -38,6 +42,46 @@ def _setup_line_editing(history_file: Path) -> None:
             pass
 
     atexit.register(save)
+
+
+MAX_LINE_BYTES = 64 * 1024  # far past the parser's cap; a longer line is cut here, and refused there
+
+
+def _terminal_lines():
+    """Lines typed at a terminal, with line editing (readline reads the terminal itself)."""
+    return lambda: input("you> ")
+
+
+def _piped_lines():
+    """Lines from a pipe or file, read from the descriptor without Python's buffered stdin.
+
+    A daemon thread blocked in `sys.stdin.readline()` holds the buffer's lock,
+    and an interpreter leaving on 'quit' while stdin stays open then aborts
+    ("Fatal Python error: _enter_buffered_busy", exit 134). `os.read` holds no
+    Python lock, so leaving is clean whatever stdin does.
+    """
+    fd = sys.stdin.fileno()
+    pending = bytearray()
+
+    def next_line() -> str:
+        while True:
+            newline = pending.find(b"\n")
+            if newline >= 0:
+                raw = bytes(pending[:newline])
+                del pending[: newline + 1]
+                return raw[:MAX_LINE_BYTES].decode("utf-8", "replace")
+            if len(pending) > MAX_LINE_BYTES:  # keep the start of an endless line, drop the rest as it comes
+                del pending[MAX_LINE_BYTES:]
+            chunk = os.read(fd, 65536)
+            if not chunk:
+                if pending:
+                    raw = bytes(pending)
+                    pending.clear()
+                    return raw[:MAX_LINE_BYTES].decode("utf-8", "replace")
+                raise EOFError
+            pending.extend(chunk)
+
+    return next_line
 
 
 def cmd_chat(args: argparse.Namespace) -> int:
@@ -96,7 +140,7 @@ def _converse(args: argparse.Namespace, voice: bool) -> int:
 
         speaker_model_for(args.asr, args.speaker)  # a wrong name is said now, not when a microphone opens
     trees = store(args.store)
-    session = data_dir() / "sessions" / args.session
+    session = session_folder(sessions_dir(args), args.session)  # a name, never a path
     speaker = Speaker(quiet=args.quiet)
     out = sys.stdout
 
@@ -104,19 +148,28 @@ def _converse(args: argparse.Namespace, voice: bool) -> int:
         print(f"  {line}", file=out, flush=True)
         speaker.say(line)
 
-    manager = open_session(SessionOptions(session, scenario=args.scenario, seed=args.seed, store=trees, gui=args.gui,
-                                          registry=registry(), narrate=say))
+    try:
+        manager = open_session(SessionOptions(session, scenario=args.scenario, seed=args.seed, store=trees, gui=args.gui,
+                                              registry=registry(), narrate=say, read_only=args.read_only,
+                                              force=args.force))
+    except JournalDamaged as error:
+        raise with_repair_hint(error, f"btuf session repair {args.session}") from None
+    except BaseException:
+        speaker.close()
+        raise
     feed = InputFeed(lambda text: means_stop(manager, text))
     manager.should_stop = feed.stop_requested
-    _setup_line_editing(data_dir() / "chat_history")
+    _setup_line_editing(history_file(args))
 
     push_to_talk = None  # the microphone's key, once it listens
+
+    next_line = _terminal_lines() if sys.stdin.isatty() else _piped_lines()
 
     def read_lines() -> None:
         while True:
             try:
-                line = input("you> ")
-            except (EOFError, KeyboardInterrupt):
+                line = next_line()
+            except (EOFError, KeyboardInterrupt, OSError):
                 feed.put(None)
                 return
             if push_to_talk is not None and not line.strip():  # Enter alone starts and ends speaking
@@ -127,7 +180,8 @@ def _converse(args: argparse.Namespace, voice: bool) -> int:
 
     print(f"BTUF {'voice' if voice else 'chat'}: {'say or type' if voice else 'type'} what the robot should do; "
           "'help' lists phrases, 'quit' (or Ctrl-D) leaves.")
-    print(f"Scenario '{args.scenario}'. Saved trees: {trees.folder}. Session: {session}.")
+    print(f"Scenario '{args.scenario}'. Saved trees: {trees.folder}. Session: {session}"
+          + (" (read-only: changes are not kept)." if args.read_only else "."))
     if speaker.note:
         print(f"({speaker.note})")
     if manager.restored:
@@ -157,6 +211,7 @@ def _converse(args: argparse.Namespace, voice: bool) -> int:
             except KeyboardInterrupt:
                 break
             if line is None or (isinstance(line, str) and line.strip().lower() in ("quit", "exit", "bye")):
+                say("Goodbye.")
                 break
             if not isinstance(line, str):  # something the microphone heard
                 turn = manager.handle_heard(line)
@@ -197,4 +252,9 @@ def _add_session_options(parser) -> None:
     add_world_options(parser)
     add_store_option(parser, "folder for saved trees (default: your data folder)")
     parser.add_argument("--session", default="default", help="a session name; reopening it restores its tree")
+    parser.add_argument("--sessions", metavar="DIR",
+                        help="folder of sessions and typing history (default: beside --store, or your data folder)")
+    parser.add_argument("--read-only", action="store_true",
+                        help="look at a session (one open in another BTUF, say) without changing it")
+    parser.add_argument("--force", action="store_true", help="saving over a saved tree replaces it without asking")
     parser.add_argument("--quiet", action="store_true", help="do not speak the replies")

@@ -7,10 +7,11 @@ import json
 from pathlib import Path
 from typing import Any
 
-from btuf import files
+from btuf import BTUFError, JournalDamaged, files
+from btuf.safe_files import check_writable
 
 from .common import (EXIT_ERROR, EXIT_FAILED, EXIT_OK, add_asr_options, add_store_option, add_world_options,
-                     print_input, print_turn, registry, report_json, store)
+                     print_input, print_turn, registry, report_json, store, with_repair_hint)
 
 
 def session_report(manager, result, tree_path: Path, transcript: str, scenario: str) -> dict[str, Any]:
@@ -38,12 +39,18 @@ def cmd_replay(args: argparse.Namespace) -> int:
     start = files.load(args.tree, skills) if args.tree else None
     session = Path(args.session) if args.session else Path("out") / "replay" / Path(args.transcript).stem
     echo = not args.json
+    if args.out:
+        check_writable(args.out)  # a device, FIFO, folder or link is refused before the replay, not after it
     options = SessionOptions(session, scenario=args.scenario, seed=args.seed, store=store(args.store), start=start,
                              registry=skills, resume=args.resume, asr=args.asr, vosk_model=args.vosk_model,
-                             speaker=args.speaker, narrate=(lambda line: print(f"    {line}", flush=True)) if echo else None)
-    manager, result = run_transcript(args.transcript, options, on_input=print_input if echo else None,
-                                     on_turn=print_turn if echo else None)
-    tree_path = files.save(manager.tree, Path(args.out) if args.out else session / "final.yaml")
+                             speaker=args.speaker, narrate=(lambda line: print(f"    {line}", flush=True)) if echo else None,
+                             force=args.force)
+    try:
+        manager, result = run_transcript(args.transcript, options, on_input=print_input if echo else None,
+                                         on_turn=print_turn if echo else None)
+    except JournalDamaged as error:
+        raise with_repair_hint(error, f"btuf session repair --folder {session}") from None
+    tree_path = files.save(manager.tree, Path(args.out) if args.out else manager.session.file("final.yaml"))
     report = session_report(manager, result, tree_path, args.transcript, args.scenario)
     if args.json:
         print(json.dumps(report))
@@ -61,7 +68,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
 def cmd_transcribe(args: argparse.Namespace) -> int:
     """Recognise WAV files with the grammar: one JSON line per file (DESIGN.md §6)."""
     from dialogue.language.understanding import Understanding
-    from dialogue.speech.audio import AudioError, read_wav
+    from dialogue.speech.audio import read_wav
     from dialogue.speech.endpoint import trim_to_speech
     from dialogue.speech.listening import decide
     from dialogue.speech.recognition import make_recognizer
@@ -72,7 +79,7 @@ def cmd_transcribe(args: argparse.Namespace) -> int:
     for path in args.wav:
         try:
             hypothesis = recognizer.recognise(trim_to_speech(read_wav(path)))
-        except AudioError as error:
+        except BTUFError as error:  # this file is said to be bad; the others are still heard
             print(json.dumps({"file": path, "error": error.message}), flush=True)
             status = EXIT_ERROR
             continue
@@ -91,9 +98,11 @@ def add_commands(commands) -> None:
     add_world_options(rep, gui=False)
     rep.add_argument("--tree", help="the tree to start from")
     add_store_option(rep, "folder for saved trees (default: your data folder)")
-    rep.add_argument("--session", help="folder for the session's journal and pictures (default: out/replay/NAME)")
+    rep.add_argument("--session", help="folder for the session's journal and pictures (default: out/replay/NAME); "
+                                       "a new folder, or one BTUF made: nothing else in it is ever removed")
     rep.add_argument("--out", help="where to write the final tree (default: in the session folder)")
     rep.add_argument("--resume", action="store_true", help="continue the session in --session (after a crash, say)")
+    rep.add_argument("--force", action="store_true", help="saving over a saved tree replaces it without asking")
     add_asr_options(rep)
     rep.add_argument("--check", action="store_true", help="check the '<' expected replies")
     rep.add_argument("--json", action="store_true", help="print the session report as JSON")

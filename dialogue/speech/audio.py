@@ -1,7 +1,8 @@
 """Audio in: WAV files at any rate and channel count, as 16 kHz mono 16-bit samples.
 
-Recognisers want 16 kHz mono. This reads PCM WAV (8, 16, 24 or 32 bit; any
-rate; any channels), mixes down to mono and resamples with linear
+Recognisers want 16 kHz mono. This reads PCM WAV (8, 16, 24 or 32 bit),
+32-bit float and WAVE_FORMAT_EXTENSIBLE, at 8 to 192 kHz and 1 to 32
+channels, checking the header before allocating anything; it mixes down to mono and resamples with linear
 interpolation after a simple low-pass, which is plenty for speech. `espeak`
 makes such a file from text with espeak-ng: a synthetic speaker for
 enrolling, the spoken demo, the speech benchmark and test audio.
@@ -9,9 +10,11 @@ enrolling, the spoken demo, the speech benchmark and test audio.
 
 from __future__ import annotations
 
+import os
 import shutil
+import stat
+import struct
 import subprocess
-import wave
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -42,27 +45,105 @@ class Audio:
         return len(self.samples) / RATE
 
 
+MIN_RATE, MAX_RATE = 8000, 192000  # telephone speech to studio audio; anything else is a damaged header
+MAX_CHANNELS = 32
+_PCM, _FLOAT, _EXTENSIBLE = 0x0001, 0x0003, 0xFFFE
+_HEADER_BYTES = 1 << 16  # chunks before the samples (fmt, LIST, ...) are small; more is not a WAV we read
+_NONBLOCK = getattr(os, "O_NONBLOCK", 0)
+
+
+@dataclass(frozen=True)
+class _Format:
+    tag: int  # _PCM or _FLOAT (an extensible file's sub-format)
+    channels: int
+    rate: int
+    bits: int
+
+    @property
+    def frame_bytes(self) -> int:
+        return self.channels * self.bits // 8
+
+
 def read_wav(path: str | Path) -> Audio:
-    """The PCM WAV file at `path` as 16 kHz mono; AudioError, in words, for a file that cannot be used."""
+    """The WAV file at `path` as 16 kHz mono; AudioError, in words, for a file that cannot be used.
+
+    Reads PCM (8, 16, 24, 32 bit), 32-bit float and WAVE_FORMAT_EXTENSIBLE of
+    either. The header is checked before anything is allocated (rate 8 to 192
+    kHz, 1 to 32 channels, at most MAX_SECONDS), and a file cut off in the
+    middle of a frame is read up to its last whole frame.
+    """
     path = Path(path)
-    if not path.is_file():
-        raise AudioError(f"There is no audio file {path}.")
     try:
-        with wave.open(str(path), "rb") as handle:
-            channels, width, rate, frames = handle.getnchannels(), handle.getsampwidth(), handle.getframerate(), handle.getnframes()
-            if rate <= 0 or channels <= 0:
-                raise AudioError(f"{path} has no usable sample rate or channels.")
-            if frames > MAX_SECONDS * rate:
-                raise AudioError(f"{path} is longer than {MAX_SECONDS} seconds; a command is a few seconds.")
-            raw = handle.readframes(frames)
-    except (wave.Error, EOFError) as exc:
-        raise AudioError(f"{path} is not a PCM WAV file ({exc}).") from None
+        fd = os.open(path, os.O_RDONLY | _NONBLOCK)  # a FIFO must not block the reader
+    except FileNotFoundError:
+        raise AudioError(f"There is no audio file {path}.") from None
     except OSError as exc:
         raise AudioError(f"{path} cannot be read ({exc.strerror or exc}).") from None
-    if len(raw) % (width * channels):
-        raise AudioError(f"{path} is cut short: its last frame of samples is not whole.")
-    data = _to_float(raw, width, path).reshape(-1, channels).mean(axis=1)
-    return Audio(resample(data, rate), rate, channels)
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            raise AudioError(f"{path} is not an audio file (it is a folder, a device or a pipe).")
+        with os.fdopen(os.dup(fd), "rb") as handle:
+            fmt, size = _read_header(handle, path, info.st_size)
+            frames = size // fmt.frame_bytes
+            if frames > MAX_SECONDS * fmt.rate:
+                raise AudioError(f"{path} is longer than {MAX_SECONDS} seconds; a command is a few seconds.")
+            raw = handle.read(frames * fmt.frame_bytes)
+    except OSError as exc:
+        raise AudioError(f"{path} cannot be read ({exc.strerror or exc}).") from None
+    finally:
+        os.close(fd)
+    raw = raw[: len(raw) - len(raw) % fmt.frame_bytes]  # cut off mid-frame: keep the whole frames
+    if not raw:
+        raise AudioError(f"{path} holds no sound.")
+    data = _to_float(raw, fmt, path).reshape(-1, fmt.channels).mean(axis=1)
+    return Audio(resample(data, fmt.rate), fmt.rate, fmt.channels)
+
+
+def _read_header(handle, path: Path, file_size: int) -> tuple[_Format, int]:
+    """The format and the bytes of samples that are really there (the data chunk, cut to the file)."""
+    riff = handle.read(12)
+    if len(riff) < 12 or riff[:4] != b"RIFF" or riff[8:12] != b"WAVE":
+        raise AudioError(f"{path} is not a WAV file.")
+    fmt: _Format | None = None
+    while handle.tell() < _HEADER_BYTES:
+        head = handle.read(8)
+        if len(head) < 8:
+            break
+        chunk, size = head[:4], struct.unpack("<I", head[4:])[0]
+        if chunk == b"fmt ":
+            if not 16 <= size <= 1024:
+                raise AudioError(f"{path} has a damaged format header.")
+            fmt = _parse_format(handle.read(size), path)
+            handle.read(size & 1)
+        elif chunk == b"data":
+            if fmt is None:
+                raise AudioError(f"{path} has its sound before its format header.")
+            return fmt, max(0, min(size, file_size - handle.tell()))
+        else:
+            handle.seek(size + (size & 1), os.SEEK_CUR)
+    raise AudioError(f"{path} has no sound in it (no data chunk).")
+
+
+def _parse_format(body: bytes, path: Path) -> _Format:
+    if len(body) < 16:
+        raise AudioError(f"{path} has a damaged format header.")
+    tag, channels, rate, _byte_rate, _align, bits = struct.unpack("<HHIIHH", body[:16])
+    if tag == _EXTENSIBLE:
+        if len(body) < 40:
+            raise AudioError(f"{path} has a damaged extensible format header.")
+        tag = struct.unpack("<H", body[24:26])[0]  # the sub-format GUID starts with the format code
+    if tag not in (_PCM, _FLOAT):
+        raise AudioError(f"{path} is compressed audio (format {tag:#06x}); save it as PCM or float WAV.")
+    if not MIN_RATE <= rate <= MAX_RATE:
+        raise AudioError(f"{path} says its rate is {rate} Hz; BTUF reads {MIN_RATE} to {MAX_RATE} Hz.")
+    if not 1 <= channels <= MAX_CHANNELS:
+        raise AudioError(f"{path} says it has {channels} channels; BTUF reads 1 to {MAX_CHANNELS}.")
+    allowed = (32, 64) if tag == _FLOAT else (8, 16, 24, 32)
+    if bits not in allowed:
+        kind = "float" if tag == _FLOAT else "PCM"
+        raise AudioError(f"{path} uses {bits}-bit {kind} samples, which I cannot read.")
+    return _Format(tag, channels, rate, bits)
 
 
 def espeak(text: str, wav: str | Path, voice: str = "en-us", rate: int | None = None) -> Audio:
@@ -76,7 +157,12 @@ def espeak(text: str, wav: str | Path, voice: str = "en-us", rate: int | None = 
     return read_wav(wav)
 
 
-def _to_float(raw: bytes, width: int, path: Path) -> np.ndarray:
+def _to_float(raw: bytes, fmt: _Format, path: Path) -> np.ndarray:
+    """Samples on the 16-bit scale, whatever their format."""
+    if fmt.tag == _FLOAT:
+        data = np.frombuffer(raw, dtype="<f4" if fmt.bits == 32 else "<f8").astype(np.float32)
+        return np.nan_to_num(np.clip(data, -1.0, 1.0), nan=0.0) * 32767
+    width = fmt.bits // 8
     if width == 1:
         return (np.frombuffer(raw, dtype=np.uint8).astype(np.float32) - 128) * 256
     if width == 2:
@@ -88,7 +174,7 @@ def _to_float(raw: bytes, width: int, path: Path) -> np.ndarray:
         return value.astype(np.float32) / 256
     if width == 4:
         return np.frombuffer(raw, dtype="<i4").astype(np.float32) / 65536
-    raise AudioError(f"{path} uses {width * 8}-bit samples, which I cannot read.")
+    raise AudioError(f"{path} uses {fmt.bits}-bit samples, which I cannot read.")
 
 
 def resample(data: np.ndarray, rate: int) -> np.ndarray:

@@ -153,7 +153,8 @@ def _converse(args: argparse.Namespace, voice: bool) -> int:
                                               registry=registry(), narrate=say, read_only=args.read_only,
                                               force=args.force))
     except JournalDamaged as error:
-        raise with_repair_hint(error, f"btuf session repair {args.session}") from None
+        where = "".join(f" --{o} {getattr(args, o)}" for o in ("store", "sessions") if getattr(args, o, None))
+        raise with_repair_hint(error, f"btuf session repair {args.session}{where}") from None
     except BaseException:
         speaker.close()
         raise

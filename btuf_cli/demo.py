@@ -10,9 +10,9 @@ import argparse
 from importlib import resources
 from pathlib import Path
 
-from btuf import BTUFError
+from btuf import BTUFError, OwnedFolder, TreeStore
 
-from .common import EXIT_OK, print_input, print_turn, registry, store
+from .common import EXIT_OK, print_input, print_turn, registry
 
 THESIS = {  # Table 4.3 of the thesis: BTUF, and the baseline BTCF
     "phase 1": {"ac": 9.3, "tbtn": 13.8, "rc": 1, "btcf_ac": 15.8},
@@ -32,17 +32,19 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
     skills = registry()
     out = Path(args.out)
-    trees = store(str(out / "store"))
-    for old in trees.folder.glob("*.yaml*") if trees.folder.exists() else ():
-        old.unlink()
+    owned = OwnedFolder.claim(out)  # new, or made by an earlier demo; anything else there is refused
+    owned.clean()  # only what an earlier demo wrote here goes; other files stay
+    trees = TreeStore(out / "store", owned=owned.folder("store"))
     rows = []
     how = "every operator line spoken by espeak-ng into PocketSphinx" if args.speech else "typed phrases"
     print(f"BTUF demo: the thesis's experiment (§4.3), {how}, on the simulated arm, headless"
           + (" (with the arm shown)" if args.gui else "") + ".\n")
     for phase, scenario, transcript in demo_transcripts():
         print(f"== {phase.capitalize()}, '{scenario}' scenario ({transcript.name}) ==")
+        owned.folder(phase.replace(" ", ""))  # recorded as the demo's, so the next demo cleans it
         options = SessionOptions(out / phase.replace(" ", ""), scenario=scenario, seed=args.seed, store=trees,
-                                 gui=args.gui, registry=skills, narrate=lambda line: print(f"    {line}", flush=True))
+                                 gui=args.gui, registry=skills, narrate=lambda line: print(f"    {line}", flush=True),
+                                 force=True)
         if args.speech:
             manager = speak_transcript(transcript, options,
                                        on_say=lambda text: print(f"> (says) {text}", flush=True),
@@ -71,7 +73,8 @@ def _print_table(rows) -> None:
 
 def add_commands(commands) -> None:
     demo = commands.add_parser("demo", help="the thesis scenario end to end", description=cmd_demo.__doc__)
-    demo.add_argument("--out", default="out/demo", help="folder for pictures, sessions and saved trees")
+    demo.add_argument("--out", default="out/demo", help="folder for pictures, sessions and saved trees: a new folder, or "
+                                                         "one an earlier demo made (only its own files are replaced)")
     demo.add_argument("--seed", type=int, default=0, help="varies where the object and obstacle stand (default: 0)")
     demo.add_argument("--gui", action="store_true", help="show the arm in a window")
     demo.add_argument("--speech", action="store_true",

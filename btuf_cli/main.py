@@ -1,7 +1,7 @@
 """The `btuf` command: builds the argument parser from each family of commands and dispatches.
 
 Each family lives in its own module (`trees`, `manifest`, `language`,
-`conversation`, `replay`, `demo`, `enrol`) and adds its commands through
+`conversation`, `sessions`, `replay`, `demo`, `enrol`) and adds its commands through
 `add_commands`; what they share (exit codes, options, the registry and
 store) is `common`'s. No traceback reaches a user: a BTUF error prints its
 message on one line (exit 1), and an unexpected error prints one line and
@@ -13,17 +13,15 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import tempfile
 import traceback
-from pathlib import Path
 from typing import Callable, Sequence
 
-from btuf import BTUFError, __version__
+from btuf import BTUFError, __version__, write_crash_log
 
-from . import conversation, demo, enrol, language, replay, manifest, trees
+from . import conversation, demo, enrol, language, replay, manifest, sessions, trees
 from .common import EXIT_ERROR, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK
 
-FAMILIES = (trees, manifest, language, conversation, replay, demo, enrol)
+FAMILIES = (trees, manifest, language, conversation, sessions, replay, demo, enrol)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -62,11 +60,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_OK
     except Exception as exc:  # never a traceback for the user; keep it for a bug report
-        log = Path(tempfile.gettempdir()) / "btuf-last-error.txt"
         try:
-            log.write_text(traceback.format_exc(), encoding="utf-8")
+            log = write_crash_log(traceback.format_exc())  # per user, a fresh name, 0600: never a shared fixed path
             where = f" (details in {log})"
-        except OSError:
+        except BTUFError:
             where = ""
         print(f"btuf: something went wrong inside BTUF: {_one_line(str(exc))}{where}", file=sys.stderr)
         return EXIT_INTERNAL

@@ -14,12 +14,16 @@ stop (`InputFeed.stop_requested`), so the run halts within one tick.
 
 from __future__ import annotations
 
+import os
 import re
+import stat
 import threading
 from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
+
+from btuf import BTUFError
 
 from .errors import DialogueError
 
@@ -39,12 +43,40 @@ class TranscriptLine:
     text: str
 
 
-def read_transcript(path: str | Path) -> list[TranscriptLine]:
-    path = Path(path)
+MAX_TRANSCRIPT_BYTES = 10 * 1024 * 1024  # a day of teaching is a few kilobytes; /dev/zero is endless
+
+
+def _read_regular(path: Path) -> bytes:
+    """The bytes of a regular file of at most MAX_TRANSCRIPT_BYTES; a FIFO or device is refused at once."""
     try:
-        raw = path.read_bytes()
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))  # opening a FIFO must not wait for a writer
     except OSError as exc:
         raise TranscriptError(f"Cannot read the transcript {path}: {exc.strerror or exc}.") from None
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            raise TranscriptError(f"The transcript {path} is not a regular file (a folder, device or pipe); "
+                                  "give a text file.")
+        if info.st_size > MAX_TRANSCRIPT_BYTES:
+            raise TranscriptError(f"The transcript {path} is {info.st_size:,} bytes; a transcript is at most "
+                                  f"{MAX_TRANSCRIPT_BYTES:,}.")
+        chunks, total = [], 0
+        while chunk := os.read(fd, 1 << 20):
+            total += len(chunk)
+            if total > MAX_TRANSCRIPT_BYTES:  # it grew while being read
+                raise TranscriptError(f"The transcript {path} is more than {MAX_TRANSCRIPT_BYTES:,} bytes.")
+            chunks.append(chunk)
+        return b"".join(chunks)
+    except OSError as exc:
+        raise TranscriptError(f"Cannot read the transcript {path}: {exc.strerror or exc}.") from None
+    finally:
+        os.close(fd)
+
+
+def read_transcript(path: str | Path) -> list[TranscriptLine]:
+    """The lines of a transcript file (a regular UTF-8 file of at most 10 MB)."""
+    path = Path(path)
+    raw = _read_regular(path)
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
@@ -146,7 +178,7 @@ def replay(manager: DialogueManager, lines: list[TranscriptLine], *,
     while (line := feed.get(timeout=0)) is not None:
         if on_input is not None:
             on_input(line)
-        turn = manager.handle_heard(listen(line.text)) if line.kind == "audio" else manager.handle(line.text)
+        turn = _hear(manager, listen, line) if line.kind == "audio" else manager.handle(line.text)
         result.turns.append((line, turn))
         if on_turn is not None:
             on_turn(line, turn)
@@ -165,6 +197,16 @@ def replay(manager: DialogueManager, lines: list[TranscriptLine], *,
                 result.failures.append({"line": expected.number, "input": line.text, "expected": expected.text,
                                         "reply": turn.reply})
     return result
+
+
+def _hear(manager: DialogueManager, listen: Callable[[str], Any], line: TranscriptLine) -> Turn:
+    """An audio line: what was heard, acted on; an unreadable file is one failed turn, and the replay goes on."""
+    try:
+        heard = listen(line.text)
+    except BTUFError as error:
+        manager.turns += 1
+        return Turn(f"@{Path(line.text).name}", [error.message])
+    return manager.handle_heard(heard)
 
 
 def means_stop(manager: DialogueManager, text: str) -> bool:

@@ -136,7 +136,10 @@ class Interpreter:
             return None
         kind = match.children[0]
         if kind.rule == "at_index":
-            return AtIndex(_first_number(kind))
+            number = _number(kind)
+            if number is None or len(number) != 1 or number[0] < 1:  # "position 4.5", "position 0"
+                raise NotMeaningful("Positions are whole numbers of at least 1, for example 'at position 2'.")
+            return AtIndex(number[0])
         if kind.rule == "at_start":
             return AtIndex(1)
         if kind.rule == "at_end":

@@ -16,6 +16,7 @@
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any, Iterable, Sequence
@@ -39,6 +40,10 @@ FILLERS = {"um", "uh", "uhm", "erm", "er", "hmm", "ah", "oh", "eh", "mm"}
 WORD_CUTOFF = 65  # a word less similar than this to any grammar word is left alone
 ASK_SENTENCE = 85  # a whole-line match at least this close is asked about
 SUGGEST_SENTENCE = 55
+MAX_CHARACTERS = 500  # a phrase a person says in one breath is far shorter; past it, nothing is done
+MAX_COMMANDS = 25
+_NEGATIVE = re.compile(r"(?<![\w.])[-\u2212]\s*\d")  # "position -1": normalising would drop the sign
+_PUNCTUATION = "\"'“”‘’()[]"
 # Comparing a whole line with the grammar's sentences, typed or heard: word order does not count, so
 # words said in another order still find their sentence; what is found is asked about, or weighed by
 # its closeness, before anything acts on it.
@@ -120,9 +125,17 @@ class Understanding:
 
     def parse(self, text: str, tree: Tree | None = None) -> Understood:
         """What `text` means, said to a session whose tree is `tree` (names are resolved against it)."""
+        if len(text) > MAX_CHARACTERS:
+            return Understood(False, problem=f"That is {len(text):,} characters; I take at most {MAX_CHARACTERS} at a time. "
+                                             "Say it in shorter parts.", suggestions=self.examples()[:3])
+        if _NEGATIVE.search(text):
+            return Understood(False, problem="Positions and step numbers are whole numbers of at least 1.",
+                              suggestions=self.examples()[:3])
         tokens = [t for t in normalise(text) if t not in FILLERS]
         if not tokens:
             return Understood(False, suggestions=self.examples())
+        if len(tokens) == 1 and not _stands_alone(text, tokens[0]):  # "...do", '":`/\\undo': junk, not a command
+            return Understood(False, text=tokens[0], suggestions=self.examples()[:3])
         result = self._parse_tokens(tokens, tree, 1.0, [], explain=True)
         if isinstance(result, Understood):
             return result
@@ -147,6 +160,11 @@ class Understanding:
         match = self.grammar.match(tokens) if explain else self.grammar.parse(tokens)
         if not isinstance(match, Match):
             return match
+        commands = len(match.find_all("command"))
+        if commands > MAX_COMMANDS:
+            return Understood(False, text=" ".join(tokens), suggestions=self.examples()[:3],
+                              problem=f"That is {commands} commands at once; I take at most {MAX_COMMANDS}. "
+                                      "Say them in shorter parts.")
         try:
             intents = Interpreter(tree).utterance(match)
         except NotMeaningful as problem:
@@ -187,3 +205,10 @@ class Understanding:
         """A few phrases to suggest when nothing close was said."""
         return ["add reach object", "check if obstacle removed, otherwise remove obstacle", "remove step 3",
                 "the task is done when the object is placed on the table", "run it", "what can you do"]
+
+
+def _stands_alone(text: str, word: str) -> bool:
+    """One word, with at most quotes around it and a full stop, comma or mark after it ("Undo!")."""
+    core = text.strip().strip(_PUNCTUATION).strip()
+    core = core.rstrip(".!?,;:").rstrip(_PUNCTUATION).strip()
+    return core.lower().replace("’", "'").replace("'", "") == word

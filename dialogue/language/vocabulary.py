@@ -48,6 +48,10 @@ class Slot:
     def words(self) -> set[str]:
         return {w for phrase, _ in self.phrases for w in phrase.split()}
 
+    def first_words(self) -> set[str]:
+        """The words a phrase of this slot can begin with (the parser skips the slot for any other)."""
+        return set(self._by_first)
+
     def sentences(self) -> list[str]:
         return [phrase for phrase, _ in self.phrases]
 

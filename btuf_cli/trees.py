@@ -6,19 +6,52 @@ import argparse
 import json
 from pathlib import Path
 
-from btuf import BTUFError, files, text_tree
+from btuf import BTUFError, files, printable, text_tree, tree_warnings
 
 from .common import EXIT_FAILED, EXIT_OK, add_world_options, draw, registry, report_json, report_picture
 
 
 def cmd_check(args: argparse.Namespace) -> int:
-    """Validate a tree file against the schema, the base structure and the skills."""
-    tree = files.load(args.tree, registry())
+    """Validate a tree file against the schema, the base structure and the skills; warn about what does nothing."""
+    skills = registry()
+    tree = files.load(args.tree, skills)
+    with _StartingWorld(args.scenario, args.seed) as world:
+        warnings = [printable(w) for w in tree_warnings(tree, skills, holds_at_start=world.holds)]
+    name = printable(tree.name)
     if args.json:
-        print(json.dumps({"file": args.tree, "ok": True, "name": tree.name, "mode": tree.mode.value, "tbtn": tree.tbtn}))
+        print(json.dumps({"file": args.tree, "ok": True, "name": name, "mode": tree.mode.value, "tbtn": tree.tbtn,
+                          "warnings": warnings}))
     else:
-        print(f"{args.tree}: OK — '{tree.name}', {tree.mode.value} tree, {tree.tbtn} nodes.")
+        print(f"{args.tree}: OK — '{name}', {tree.mode.value} tree, {tree.tbtn} nodes.")
+        for warning in warnings:
+            print(f"warning: {warning}")
     return EXIT_OK
+
+
+class _StartingWorld:
+    """The scenario's world as a run would start in it, opened only if a goal needs checking."""
+
+    def __init__(self, scenario: str, seed: int) -> None:
+        self.scenario, self.seed, self._world = scenario, seed, None
+
+    def holds(self, condition: str) -> bool:
+        from skills.facts import fact
+
+        if self._world is None:
+            from skills.world import SimWorld
+
+            self._world = SimWorld(self.scenario, seed=self.seed)
+        try:
+            return fact(self._world, condition).holds
+        except KeyError:  # a condition with no predicate here (a plugin's): not known to hold
+            return False
+
+    def __enter__(self) -> "_StartingWorld":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._world is not None:
+            self._world.close()
 
 
 def cmd_show(args: argparse.Namespace) -> int:
@@ -94,6 +127,7 @@ def add_commands(commands) -> None:
     check = commands.add_parser("check", help="validate a tree file", description=cmd_check.__doc__)
     check.add_argument("tree", help="a .yaml or .json tree file")
     check.add_argument("--json", action="store_true", help="print the result as JSON")
+    add_world_options(check, gui=False)  # warnings about a goal that already holds are for this scenario's start
     check.set_defaults(func=cmd_check)
 
     show = commands.add_parser("show", help="print a tree and draw it", description=cmd_show.__doc__)

@@ -104,6 +104,7 @@ def adapt(recordings: Sequence[tuple[Audio, str]], out: Path, thresholds: Thresh
     voices = [_voice(audio, text, i) for i, (audio, text) in enumerate(recordings, 1)]
     speech = [clean(voice, thresholds=thresholds) for voice in voices]
     texts = [text for _, text in recordings]
+    refuse_copies(speech, texts)
     require_tools()
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -116,6 +117,43 @@ def adapt(recordings: Sequence[tuple[Audio, str]], out: Path, thresholds: Thresh
                   "talked_over": len(talked_over), "frames": frames, "log_likelihood_per_frame": log_likelihood}
         _write_adapted(work, base, counts, out, report)
     return report
+
+
+SAME_RECORDING = 0.985  # envelope correlation; different sentences read by one voice stay well below it
+_ENVELOPE_POINTS = 200
+
+
+def _envelope(samples: np.ndarray) -> np.ndarray | None:
+    """The loudness over time (10 ms frames, log energy), at a fixed length and normalised: level and speed aside."""
+    frame = RATE // 100
+    count = len(samples) // frame
+    if count < 10:
+        return None
+    frames = samples[: count * frame].astype(np.float64).reshape(count, frame)
+    energy = np.log10(np.mean(frames ** 2, axis=1) + 1.0)
+    curve = np.interp(np.linspace(0, count - 1, _ENVELOPE_POINTS), np.arange(count), energy)
+    spread = curve.std()
+    return None if spread == 0 else (curve - curve.mean()) / spread
+
+
+def refuse_copies(speech: Sequence[np.ndarray], texts: Sequence[str], threshold: float = SAME_RECORDING) -> None:
+    """`AdaptationError` naming the sentences when two recordings are (near) copies of one clip.
+
+    Twenty copies of one clip for twenty sentences teach the model wrong sounds for every
+    other sentence; such recordings are compared as normalised loudness curves before training.
+    """
+    curves = [_envelope(np.asarray(s)) for s in speech]
+    for i in range(len(curves)):
+        for j in range(i + 1, len(curves)):
+            a, b = curves[i], curves[j]
+            if a is None or b is None:
+                continue
+            near_length = min(len(speech[i]), len(speech[j])) >= 0.95 * max(len(speech[i]), len(speech[j]))
+            if near_length and float(np.mean(a * b)) >= threshold:
+                raise AdaptationError(
+                    f"Recordings {i + 1} and {j + 1} sound the same, though they should be different sentences "
+                    f"('{texts[i]}' and '{texts[j]}'). Read each sentence aloud once, in order, and give those "
+                    "recordings; nothing was changed.")
 
 
 def _talked_over(voices: list[np.ndarray], thresholds: Thresholds = Thresholds()) -> list[np.ndarray]:

@@ -59,7 +59,8 @@ class WhisperSettings:
     """How the Whisper recogniser decodes and scores; chosen on the benchmark's tuning set."""
 
     context_seconds: float = 5.0  # features padded with silence to at least this (longer utterances get their length + 0.5 s)
-    steering: str = "constrained"  # or "rescore"
+    steering: str = "both"  # "constrained", "rescore", or "both" (the constrained decode scored beside the nearest sentences)
+    corrections: int = 4  # constrained decoding gives up after this many tokens it had to overrule
     sharpness: float = 1.0  # confidence = exp(sharpness * mean token log-probability) * (1 - no-speech probability)
     reject_gap: float = 6.0  # free decode's log-probability minus the sentence's (nats) above which it is not a command
     beam: int = 4  # the free beam and N-best for "rescore"
@@ -172,9 +173,13 @@ class WhisperRecognizer:
             return Hypothesis("", 0.0)
         encoded = self.encode(samples)
         longest = 8 + int(6 * len(samples) / RATE)  # tokens: commands are short, and a runaway loop is cut
-        if self.settings.steering == "constrained":
-            words, total, count, (free_score, no_speech) = self._constrained(encoded, longest)
+        if self.settings.steering in ("constrained", "both"):
+            words, total, count, (free_score, no_speech), free_ids = self._constrained(encoded, longest)
             texts, sentence_scores = ([words], [(total, count)]) if words else ([], [])
+            if self.settings.steering == "both":
+                others = [t for t in self._nearest(free_ids) if t != words]
+                texts += others
+                sentence_scores += self.score(encoded, [self.speller.tokens(t) for t in others])
         else:
             free = self.model.generate(encoded, [self.start_tokens], beam_size=self.settings.beam,
                                        num_hypotheses=self.settings.beam, max_length=longest, return_scores=True,
@@ -209,14 +214,15 @@ class WhisperRecognizer:
         """
         prefix: list[int] = []
         point, total = self.speller.start(), 0.0
-        free = None
-        while len(prefix) < longest:
+        free, free_ids, corrections = None, [], 0
+        while len(prefix) < longest and corrections <= self.settings.corrections:
             result = self.model.generate(encoded, [self.start_tokens + prefix], beam_size=1, max_length=longest + len(self.start_tokens),
                                          return_logits_vocab=True, suppress_blank=False, return_no_speech_prob=free is None)[0]
             ahead = list(result.sequences_ids[0])[len(prefix):]
             rows = np.asarray(result.logits[0], dtype=np.float64)[len(prefix):]
             rows = rows - _logsumexp(rows) if len(rows) else rows
             if free is None:
+                free_ids = [ahead]
                 steps = ahead + [self.eot]
                 free = (sum(float(rows[i, t]) for i, t in enumerate(steps) if i < len(rows)), float(result.no_speech_prob))
             for step, row in enumerate(rows):
@@ -225,15 +231,16 @@ class WhisperRecognizer:
                 if not (token in allowed or (token == self.eot and may_end)):
                     token = self._best_allowed(row, allowed, may_end)
                     if token is None:
-                        return None, total, len(prefix) + 1, free
+                        return None, total, len(prefix) + 1, free, free_ids
                 total += float(row[token])
                 if token == self.eot:
-                    return self.speller.words(point), total, len(prefix) + 1, free
+                    return self.speller.words(point), total, len(prefix) + 1, free, free_ids
                 prefix.append(token)
                 point = allowed[token]
-                if token != ahead[step] if step < len(ahead) else True:
+                if step >= len(ahead) or token != ahead[step]:
+                    corrections += 1
                     break  # a correction: the decoder runs on from it
-        return self.speller.words(point), total, len(prefix) + 1, free
+        return self.speller.words(point), total, len(prefix) + 1, free, free_ids
 
     def _best_allowed(self, row: np.ndarray, allowed: dict, may_end: bool) -> int | None:
         options = list(allowed) + ([self.eot] if may_end else [])

@@ -1,0 +1,211 @@
+"""Every speech engine side by side on one corpus: a neural voice and espeak-ng voices, clean and in noise.
+
+    .venv/bin/python tests/benchmarks/bench_speech_engines.py [--half tuning|reported] [--engines whisper,pocketsphinx]
+        [--vosk-model DIR] [--conditions "clean,babble 10 dB"] [--voices neural|espeak|all]
+        [--whisper-context 5] [--whisper-steering constrained|rescore] [--tune]
+
+The corpus is tests/benchmarks/speech_voices.py's, made in a temporary folder.
+Each engine runs in its own process (so its ready time and peak memory are its
+own), hearing each utterance as `btuf voice` would (bench_speech's `as_spoken`,
+trimmed to its speech), and the existing decision (`dialogue.speech.listening.decide`)
+says apply, confirm or ask again. Per condition and kind of voice it reports:
+right (the intents and every slot exact, applied or confirmed), applied right,
+confirmed, asked again, wrong and applied; for room talk (clean and babble 10 dB),
+how often it became an edit question and how often anything was applied;
+the real-time factor, end of speech to decision p50 / p95, ready time and
+peak memory. `--tune` (tuning half only) chooses Whisper's confidence
+sharpness and rejection gap from the raw scores. Asserts nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parents[1]))
+sys.path.insert(0, str(HERE))
+
+from bench_speech import as_spoken, percentile  # noqa: E402
+from speech_voices import CONDITIONS, VOICES, corpus, noisy  # noqa: E402
+from dialogue.speech.audio import RATE, Audio  # noqa: E402
+from dialogue.speech.endpoint import trim_to_speech  # noqa: E402
+from dialogue.speech.listening import EDIT_KINDS, decide  # noqa: E402
+from dialogue.speech.recognition import Hypothesis  # noqa: E402
+from dialogue.language.understanding import Understanding  # noqa: E402
+from skills import load_registry  # noqa: E402
+
+TALK_CONDITIONS = ("clean", "babble 10 dB")
+
+
+def understanding() -> Understanding:
+    return Understanding(load_registry(plugins=False), ["pick and place"])
+
+
+def make_engine(name: str, args, grammar_source: Understanding):
+    if name == "whisper":
+        from dialogue.speech.whisper_engine import WhisperRecognizer, WhisperSettings
+
+        settings = WhisperSettings(**{k: v for k, v in (("context_seconds", args.whisper_context),
+                                                         ("steering", args.whisper_steering)) if v is not None})
+        return WhisperRecognizer(grammar_source.grammar, args.whisper_model, settings)
+    from dialogue.speech.recognition import make_recognizer
+
+    return make_recognizer(name, grammar_source, args.vosk_model)
+
+
+def worker(args) -> None:
+    """Decode the whole corpus with one engine; one JSON object out (rows, ready seconds, peak memory)."""
+    lang = understanding()
+    began = time.perf_counter()
+    engine = make_engine(args.worker, args, lang)
+    ready = time.perf_counter() - began
+    with tempfile.TemporaryDirectory(prefix="btuf-voices-") as scratch:
+        utterances, noises = corpus(args.half, lang.grammar, Path(args.cache or scratch))
+    wanted_voices = {"all": ("neural", "espeak"), "neural": ("neural",), "espeak": ("espeak",)}[args.voices]
+    conditions = [c for c in CONDITIONS if not args.conditions or c[0] in args.conditions.split(",")]
+    rows = []
+    for name, kind, snr in conditions:
+        rng = np.random.default_rng(sum(map(ord, name)))  # the same noise draws for every engine
+        for u in utterances:
+            if u.voice.kind not in wanted_voices or (not u.command and name not in TALK_CONDITIONS):
+                continue
+            audio = trim_to_speech(Audio(noisy(u, kind, snr, noises, rng), RATE, 1))
+            hypothesis, heard, latency, busy = as_spoken(engine, lang, audio)
+            row = {"condition": name, "kind": u.voice.kind, "voice": u.voice.label, "text": u.text, "command": u.command,
+                   "heard": hypothesis.text, "decision": heard.decision, "latency": latency, "rtf": busy / max(audio.seconds, 0.1),
+                   "intents": heard.intents, "want": lang.parse(u.text).intents if u.command else None}
+            if args.worker == "whisper":
+                row["raw"] = dict(engine.last) if hypothesis.text else None
+            rows.append(row)
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    json.dump({"engine": args.worker, "ready_s": ready, "peak_mb": peak, "rows": rows}, sys.stdout, default=str)
+
+
+def right(row) -> bool:
+    return row["decision"] != "repeat" and row["intents"] == row["want"]
+
+
+def redecide(rows: list[dict], lang: Understanding, sharpness: float, reject_gap: float) -> list[dict]:
+    """Whisper's rows decided again with another confidence rule, from the raw scores."""
+    out = []
+    for row in rows:
+        raw = row.get("raw")
+        if raw is None:
+            out.append(row)
+            continue
+        confidence = 0.0 if raw["gap"] > reject_gap else math.exp(sharpness * raw["score"] / raw["tokens"]) * (1 - raw["no_speech"])
+        heard = decide(Hypothesis(row["heard"], confidence), lang)
+        out.append(dict(row, decision=heard.decision, intents=heard.intents))
+    return out
+
+
+def summary(rows: list[dict]) -> dict:
+    commands = [r for r in rows if r["command"]]
+    talk = [r for r in rows if not r["command"]]
+    n = max(len(commands), 1)
+    pct = lambda k: round(100 * k / n, 1)  # noqa: E731
+    out = {"n": len(commands),
+           "right": pct(sum(right(r) for r in commands)),
+           "applied_right": pct(sum(right(r) and r["decision"] == "apply" for r in commands)),
+           "confirmed": pct(sum(r["decision"] == "confirm" for r in commands)),
+           "asked_again": pct(sum(r["decision"] == "repeat" for r in commands)),
+           "wrong_applied": pct(sum(r["decision"] == "apply" and not right(r) for r in commands)),
+           "rtf": round(statistics.median(r["rtf"] for r in rows), 3) if rows else None,
+           "p50_ms": round(1000 * percentile([r["latency"] for r in rows], 50)),
+           "p95_ms": round(1000 * percentile([r["latency"] for r in rows], 95))}
+    if talk:
+        edit = lambda r: bool({i["intent"] for i in r["intents"]} & EDIT_KINDS)  # noqa: E731
+        out["talk_n"] = len(talk)
+        out["talk_asked"] = round(100 * sum(r["decision"] != "repeat" and edit(r) for r in talk) / len(talk), 1)
+        out["talk_applied"] = round(100 * sum(r["decision"] == "apply" for r in talk) / len(talk), 1)
+    return out
+
+
+def table(results: dict) -> str:
+    lines = ["| engine | voice | condition | n | right | applied right | confirmed | asked again | wrong & applied | room talk asked / applied | RTF | p50 / p95 ms |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for engine, data in results.items():
+        rows = data["rows"]
+        for kind in ("neural", "espeak"):
+            for name, _k, _s in CONDITIONS:
+                part = [r for r in rows if r["kind"] == kind and r["condition"] == name]
+                if not part:
+                    continue
+                s = summary(part)
+                talk = f"{s['talk_asked']}% / {s['talk_applied']}% of {s['talk_n']}" if "talk_n" in s else ""
+                lines.append(f"| {engine} | {kind} | {name} | {s['n']} | {s['right']}% | {s['applied_right']}% | {s['confirmed']}% | "
+                             f"{s['asked_again']}% | {s['wrong_applied']}% | {talk} | {s['rtf']} | {s['p50_ms']} / {s['p95_ms']} |")
+        lines.append(f"| {engine} | ready {data['ready_s']:.2f} s, peak memory {data['peak_mb']:.0f} MB | | | | | | | | | | |")
+    return "\n".join(lines)
+
+
+def tune(rows: list[dict], lang: Understanding) -> tuple[float, float]:
+    """The sharpness and rejection gap that apply the most right commands with at most 1% wrong and applied in every
+    condition, and room talk asked at most 5% and never applied."""
+    best = None
+    for sharpness in (0.25, 0.5, 0.75, 1.0, 1.5, 2.0):
+        for gap in (1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0):
+            decided = redecide(rows, lang, sharpness, gap)
+            conditions = {r["condition"] for r in decided}
+            worst = max(summary([r for r in decided if r["condition"] == c])["wrong_applied"] for c in conditions)
+            s = summary(decided)
+            ok = worst <= 1.0 and s.get("talk_asked", 0) <= 5.0 and s.get("talk_applied", 0) == 0
+            print(f"sharpness {sharpness} gap {gap}: right {s['right']}% applied right {s['applied_right']}% worst wrong&applied "
+                  f"{worst}% talk asked {s.get('talk_asked')}% applied {s.get('talk_applied')}% {'ok' if ok else ''}", file=sys.stderr)
+            key = (ok, s["applied_right"], s["right"])
+            if best is None or key > best[0]:
+                best = (key, sharpness, gap)
+    return best[1], best[2]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--half", choices=("tuning", "reported"), default="reported")
+    parser.add_argument("--engines", default="whisper,pocketsphinx")
+    parser.add_argument("--vosk-model")
+    parser.add_argument("--whisper-model")
+    parser.add_argument("--whisper-context", type=float)
+    parser.add_argument("--whisper-steering", choices=("constrained", "rescore"))
+    parser.add_argument("--conditions", default="")
+    parser.add_argument("--voices", choices=("all", "neural", "espeak"), default="all")
+    parser.add_argument("--tune", action="store_true")
+    parser.add_argument("--cache", help="keep the synthesised corpus in this folder (reused between runs)")
+    parser.add_argument("--save", help="write every row as JSON here")
+    parser.add_argument("--worker", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.worker:
+        return worker(args)
+    engines = [e for e in args.engines.split(",") if e != "vosk" or args.vosk_model]
+    results = {}
+    scratch = tempfile.TemporaryDirectory(prefix="btuf-voices-")
+    passed = sys.argv[1:] + ([] if args.cache else ["--cache", scratch.name])
+    for engine in engines:
+        done = subprocess.run([sys.executable, __file__, "--worker", engine, *passed], capture_output=True, text=True)
+        if done.returncode != 0:
+            print(f"{engine} failed:\n{done.stderr[-2000:]}", file=sys.stderr)
+            continue
+        results[engine] = json.loads(done.stdout)
+    scratch.cleanup()
+    lang = understanding()
+    if args.tune and "whisper" in results:
+        sharpness, gap = tune(results["whisper"]["rows"], lang)
+        print(f"chosen on the tuning half: sharpness {sharpness}, reject gap {gap}")
+        results["whisper (tuned)"] = dict(results["whisper"], rows=redecide(results["whisper"]["rows"], lang, sharpness, gap))
+    if args.save:
+        Path(args.save).write_text(json.dumps(results, default=str))
+    print(table(results))
+
+
+if __name__ == "__main__":
+    main()

@@ -23,6 +23,7 @@ bench: bootstrap
 
 bench-speech: bootstrap
 	$(VENV)/bin/python tests/benchmarks/bench_speech.py
+	$(VENV)/bin/python tests/benchmarks/bench_speech_engines.py --half reported --engines whisper,pocketsphinx
 
 bench-speech-enrolled: bootstrap
 	$(VENV)/bin/python tests/benchmarks/bench_speech.py --enrol

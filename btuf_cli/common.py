@@ -103,7 +103,10 @@ def add_store_option(parser: argparse.ArgumentParser, help: str = "folder of sav
 
 def add_asr_options(parser: argparse.ArgumentParser) -> None:
     """How audio is heard."""
-    parser.add_argument("--asr", choices=("pocketsphinx", "vosk"), default="pocketsphinx",
-                        help="the recogniser for audio (default: pocketsphinx, built in)")
+    parser.add_argument("--asr", choices=("auto", "whisper", "pocketsphinx", "vosk"), default="auto",
+                        help="the recogniser for audio (default: auto, whisper when installed, else pocketsphinx; "
+                             "an enrolled --speaker means pocketsphinx)")
+    parser.add_argument("--whisper-model", metavar="DIR",
+                        help="a CTranslate2 Whisper model folder (default: $BTUF_WHISPER_MODEL, else the bundled tiny.en)")
     parser.add_argument("--vosk-model", metavar="DIR", help="a Vosk model folder (default: $BTUF_VOSK_MODEL)")
     parser.add_argument("--speaker", metavar="NAME", help="hear with the model adapted to this speaker (btuf enrol NAME)")

@@ -57,7 +57,8 @@ def _start_listening(args, manager, feed, say):
     from dialogue.speech.recognition import make_recognizer
 
     microphone = Microphone()  # raises MicrophoneError, said to the user, when there is none
-    recognizer = make_recognizer(args.asr, manager.understanding, args.vosk_model, args.speaker)
+    recognizer = make_recognizer(args.asr, manager.understanding, args.vosk_model, args.speaker,
+                                 whisper_model=args.whisper_model, note=say)
     unknown = getattr(recognizer, "unknown_words", [])
     if unknown:
         say(f"The recogniser does not know these words, so phrases with them cannot be said: {', '.join(unknown)}.")

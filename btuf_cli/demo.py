@@ -36,13 +36,13 @@ def cmd_demo(args: argparse.Namespace) -> int:
     for old in trees.folder.glob("*.yaml*") if trees.folder.exists() else ():
         old.unlink()
     rows = []
-    how = "every operator line spoken by espeak-ng into PocketSphinx" if args.speech else "typed phrases"
+    how = f"every operator line spoken by espeak-ng into the recogniser ({args.asr})" if args.speech else "typed phrases"
     print(f"BTUF demo: the thesis's experiment (§4.3), {how}, on the simulated arm, headless"
           + (" (with the arm shown)" if args.gui else "") + ".\n")
     for phase, scenario, transcript in demo_transcripts():
         print(f"== {phase.capitalize()}, '{scenario}' scenario ({transcript.name}) ==")
         options = SessionOptions(out / phase.replace(" ", ""), scenario=scenario, seed=args.seed, store=trees,
-                                 gui=args.gui, registry=skills, narrate=lambda line: print(f"    {line}", flush=True))
+                                 gui=args.gui, registry=skills, asr=args.asr, narrate=lambda line: print(f"    {line}", flush=True))
         if args.speech:
             manager = speak_transcript(transcript, options,
                                        on_say=lambda text: print(f"> (says) {text}", flush=True),
@@ -76,4 +76,6 @@ def add_commands(commands) -> None:
     demo.add_argument("--gui", action="store_true", help="show the arm in a window")
     demo.add_argument("--speech", action="store_true",
                       help="speak every operator line with espeak-ng into the recogniser (speech in the loop)")
+    demo.add_argument("--asr", choices=("auto", "whisper", "pocketsphinx", "vosk"), default="auto",
+                      help="the recogniser --speech hears with (default: auto, whisper when installed)")
     demo.set_defaults(func=cmd_demo)

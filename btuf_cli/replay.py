@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -34,6 +36,8 @@ def cmd_replay(args: argparse.Namespace) -> int:
     from dialogue.speech.recognition import speaker_model_for
 
     speaker_model_for(args.asr, args.speaker)  # said now, not at the transcript's first audio line
+    if args.whisper_model:  # the session builds its recogniser later, from the environment's model
+        os.environ["BTUF_WHISPER_MODEL"] = args.whisper_model
     skills = registry()
     start = files.load(args.tree, skills) if args.tree else None
     session = Path(args.session) if args.session else Path("out") / "replay" / Path(args.transcript).stem
@@ -67,7 +71,8 @@ def cmd_transcribe(args: argparse.Namespace) -> int:
     from dialogue.speech.recognition import make_recognizer
 
     understanding = Understanding(registry(), store(args.store).names())
-    recognizer = make_recognizer(args.asr, understanding, args.vosk_model, args.speaker)
+    recognizer = make_recognizer(args.asr, understanding, args.vosk_model, args.speaker, whisper_model=args.whisper_model,
+                                 note=lambda line: print(line, file=sys.stderr))
     status = EXIT_OK
     for path in args.wav:
         try:

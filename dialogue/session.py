@@ -126,7 +126,7 @@ def speak_transcript(path: str | Path, options: SessionOptions, *,
     lines = read_transcript(path)
     _fresh(options)
     manager = open_session(options)
-    recognizer = make_recognizer("pocketsphinx", manager.understanding)
+    recognizer = make_recognizer(options.asr, manager.understanding, options.vosk_model)
     voice_dir = Path(options.folder) / "voice"
     voice_dir.mkdir(parents=True, exist_ok=True)
     count = 0

@@ -19,11 +19,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable, Iterable, Sequence
 
-from ..language.grammar import NUMBER_WORDS, Alt, FreeSlot, Grammar, NumberSlot, Opt, Ref, Rep, Seq, Slot, Word
+from ..language.grammar import NUMBER_WORDS, FreeSlot, Grammar, NumberSlot, Slot
+from ..language.source import Alt, Opt, Ref, Rep, Seq, Word
 
 __all__ = ["WordAutomaton", "TokenSpeller", "Spelling", "LEAVE_OUT"]
 
-LEAVE_OUT = ("opener", "closer", "joiner")  # as recognition.SPEECH_LEAVE_OUT: one command per utterance
+LEAVE_OUT = ("opener", "closer", "joiner")  # as pocketsphinx_engine.SPEECH_LEAVE_OUT: one command per utterance
 MAX_DEPTH = 12  # rule references followed inline before a path is cut (the grammar's rules nest about 5 deep)
 
 

@@ -71,6 +71,6 @@ def profile_model_for(asr: str, speaker: str | None) -> Path | None:
     """
     if speaker is None:
         return None
-    if asr != "pocketsphinx":
-        raise ProfileError("Speaker profiles adapt PocketSphinx's model; Vosk cannot use them.")
+    if asr not in ("pocketsphinx", "auto"):  # "auto" with a speaker means PocketSphinx
+        raise ProfileError(f"Speaker profiles adapt PocketSphinx's model; {asr.capitalize()} cannot use them.")
     return profile_model(speaker)

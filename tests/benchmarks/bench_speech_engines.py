@@ -41,7 +41,8 @@ from speech_voices import CONDITIONS, VOICES, corpus, noisy  # noqa: E402
 from dialogue.speech.audio import RATE, Audio  # noqa: E402
 from dialogue.speech.endpoint import trim_to_speech  # noqa: E402
 from dialogue.speech.listening import EDIT_KINDS, decide  # noqa: E402
-from dialogue.speech.recognition import Hypothesis  # noqa: E402
+from dialogue.speech.recogniser import Hypothesis  # noqa: E402
+from dialogue.speech.thresholds import Thresholds  # noqa: E402
 from dialogue.language.understanding import Understanding  # noqa: E402
 from skills import load_registry  # noqa: E402
 
@@ -56,9 +57,9 @@ def make_engine(name: str, args, grammar_source: Understanding):
     if name == "whisper":
         from dialogue.speech.whisper_engine import WhisperRecognizer, WhisperSettings
 
-        settings = WhisperSettings(**{k: v for k, v in (("context_seconds", args.whisper_context),
-                                                         ("steering", args.whisper_steering)) if v is not None})
-        return WhisperRecognizer(grammar_source.grammar, args.whisper_model, settings)
+        settings = WhisperSettings(**({"steering": args.whisper_steering} if args.whisper_steering else {}))
+        thresholds = Thresholds(**({"whisper_context_seconds": args.whisper_context} if args.whisper_context else {}))
+        return WhisperRecognizer(grammar_source.grammar, args.whisper_model, settings, thresholds)
     from dialogue.speech.recognition import make_recognizer
 
     return make_recognizer(name, grammar_source, args.vosk_model)
@@ -85,6 +86,8 @@ def worker(args) -> None:
             row = {"condition": name, "kind": u.voice.kind, "voice": u.voice.label, "text": u.text, "command": u.command,
                    "heard": hypothesis.text, "decision": heard.decision, "latency": latency, "rtf": busy / max(audio.seconds, 0.1),
                    "intents": heard.intents, "want": lang.parse(u.text).intents if u.command else None}
+            row["hyp"] = {"text": hypothesis.text, "confidence": hypothesis.confidence, "fit": hypothesis.fit,
+                          "gap": hypothesis.gap, "adapted": hypothesis.adapted}
             if args.worker == "whisper":
                 row["raw"] = dict(engine.last) if hypothesis.text else None
             rows.append(row)

@@ -18,6 +18,7 @@ made in a folder the caller gives (a temporary one); nothing is committed.
 from __future__ import annotations
 
 import random
+import zlib
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -99,7 +100,7 @@ class Speaker:
         self._hibari = None
 
     def say(self, text: str, voice: Voice) -> np.ndarray:
-        path = self.folder / f"{voice.label}-{abs(hash(text)) % 10**12}.npy"
+        path = self.folder / f"{voice.label}-{zlib.crc32(text.encode()):08x}.npy"  # stable across processes, unlike hash()
         if path.exists():
             return np.load(path)
         if voice.kind == "neural":

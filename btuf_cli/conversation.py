@@ -55,6 +55,7 @@ def _start_listening(args, manager, feed, say):
     from dialogue.speech.listening import Listener
     from dialogue.speech.microphone import Endpointer, Microphone, PushToTalk
     from dialogue.speech.recognition import make_recognizer
+    from dialogue.speech.room import TOO_NOISY, NoisyRoom, hear_in_room, too_noisy_db
 
     microphone = Microphone()  # raises MicrophoneError, said to the user, when there is none
     recognizer = make_recognizer(args.asr, manager.understanding, args.vosk_model, args.speaker,
@@ -66,17 +67,14 @@ def _start_listening(args, manager, feed, say):
     key = PushToTalk(endpointer)
     listener = Listener(key, recognizer, manager.understanding)  # decodes while the person speaks
 
+    room = NoisyRoom(too_noisy_db(recognizer))  # measured as it listens; too loud for the engine: push-to-talk
+
+    def heard(what) -> None:
+        print(f"  (heard: '{what.heard}')" if what.heard else "  (heard nothing I know)", flush=True)
+        feed.put(what)
+
     def hear() -> None:
-        warned = False
-        for frame in microphone.frames():
-            heard = listener.feed(frame, manager.tree)
-            if heard is None:
-                continue
-            print(f"  (heard: '{heard.heard}')" if heard.heard else "  (heard nothing I know)", flush=True)
-            feed.put(heard)
-            if endpointer is not None and endpointer.too_noisy and not warned:
-                warned = True
-                say("It is too noisy for me to hear where you stop. Press Enter, speak, and press Enter again.")
+        hear_in_room(microphone.frames(), listener, key, room, heard, lambda: say(TOO_NOISY), lambda: manager.tree)
 
     threading.Thread(target=hear, daemon=True).start()
     if args.push_to_talk:

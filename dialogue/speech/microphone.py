@@ -153,6 +153,11 @@ class PushToTalk:
                 return list(self._frames)
         return self.endpointer.certain if self.endpointer is not None else []
 
+    def only_on_key(self) -> None:
+        """From now on utterances are only between key presses: the endpointer is no longer asked."""
+        with self._lock:
+            self.endpointer = None
+
     def toggle(self) -> bool:
         """Start or end an utterance; True when one has just started."""
         with self._lock:

@@ -63,3 +63,11 @@ class Thresholds:
     voiced_over_floor: float = 4.0  # a voiced frame is this many times the room's noise level...
     voiced_margin: float = 60.0  # ...plus this, since WebRTC's VAD also fires on steady hiss
     push_to_talk_seconds: float = 20.0  # an utterance between two key presses ends here
+
+    # The noisy room (`dialogue.speech.room`): below these speech-to-noise ratios the engine is not reliable
+    # (the engines benchmark, docs/tuning_whisper.md), so `btuf voice` switches to push-to-talk.
+    whisper_too_noisy_db: float = 7.0  # Whisper still hears most commands at 10 dB, few at 5 dB in babble
+    pocketsphinx_too_noisy_db: float = 15.0  # PocketSphinx loses most commands below 20 dB
+    usual_speech_level: float = 2000.0  # RMS of speech at a usual distance from the microphone, until some is heard
+    room_settle_frames: int = 66  # 2 s of frames before the room's level is judged
+    repeats_before_push_to_talk: int = 2  # commands in a row asked again

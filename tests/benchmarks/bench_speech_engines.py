@@ -20,8 +20,8 @@ sharpness and rejection gap from the raw scores. Asserts nothing.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
-import math
 import resource
 import statistics
 import subprocess
@@ -99,17 +99,22 @@ def right(row) -> bool:
     return row["decision"] != "repeat" and row["intents"] == row["want"]
 
 
-def redecide(rows: list[dict], lang: Understanding, sharpness: float, reject_gap: float) -> list[dict]:
-    """Whisper's rows decided again with another confidence rule, from the raw scores."""
+def redecide(rows: list[dict], lang: Understanding, t: Thresholds) -> list[dict]:
+    """Rows decided again with other thresholds, from what the engine heard (Whisper's confidence from its raw scores)."""
+    from dialogue.speech.whisper_engine import whisper_confidence
+
     out = []
     for row in rows:
-        raw = row.get("raw")
-        if raw is None:
+        hyp = row.get("hyp")
+        if hyp is None or not hyp["text"]:
             out.append(row)
             continue
-        confidence = 0.0 if raw["gap"] > reject_gap else math.exp(sharpness * raw["score"] / raw["tokens"]) * (1 - raw["no_speech"])
-        heard = decide(Hypothesis(row["heard"], confidence), lang)
-        out.append(dict(row, decision=heard.decision, intents=heard.intents))
+        raw = row.get("raw")
+        confidence = (whisper_confidence(raw["score"], raw["tokens"], raw["no_speech"], raw["gap"], t) if raw
+                      else hyp["confidence"])
+        heard = decide(Hypothesis(hyp["text"], confidence, fit=hyp["fit"], gap=hyp["gap"], adapted=hyp["adapted"]), lang,
+                       thresholds=t)
+        out.append(dict(row, decision=heard.decision, intents=json.loads(json.dumps(heard.intents, default=str))))
     return out
 
 
@@ -153,23 +158,62 @@ def table(results: dict) -> str:
     return "\n".join(lines)
 
 
-def tune(rows: list[dict], lang: Understanding) -> tuple[float, float]:
-    """The sharpness and rejection gap that apply the most right commands with at most 1% wrong and applied in every
-    condition, and room talk asked at most 5% and never applied."""
-    best = None
-    for sharpness in (0.25, 0.5, 0.75, 1.0, 1.5, 2.0):
-        for gap in (1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0):
-            decided = redecide(rows, lang, sharpness, gap)
-            conditions = {r["condition"] for r in decided}
-            worst = max(summary([r for r in decided if r["condition"] == c])["wrong_applied"] for c in conditions)
-            s = summary(decided)
-            ok = worst <= 1.0 and s.get("talk_asked", 0) <= 5.0 and s.get("talk_applied", 0) == 0
-            print(f"sharpness {sharpness} gap {gap}: right {s['right']}% applied right {s['applied_right']}% worst wrong&applied "
-                  f"{worst}% talk asked {s.get('talk_asked')}% applied {s.get('talk_applied')}% {'ok' if ok else ''}", file=sys.stderr)
-            key = (ok, s["applied_right"], s["right"])
-            if best is None or key > best[0]:
-                best = (key, sharpness, gap)
-    return best[1], best[2]
+def worst_wrong_applied(rows: list[dict]) -> float:
+    """The highest wrong-and-applied rate of any condition and kind of voice."""
+    parts = {(r["condition"], r["kind"]) for r in rows if r["command"]}
+    return max(summary([r for r in rows if (r["condition"], r["kind"]) == p])["wrong_applied"] for p in parts)
+
+
+def tune(results: dict, lang: Understanding) -> Thresholds:
+    """Thresholds chosen on the tuning half: the shared apply / high levels that keep PocketSphinx's wrong-and-applied
+    at most 1% in every condition and kind of voice, then Whisper's sharpness and rejection gap under them; among those
+    that also keep room talk never applied and asked at most 5%, the one that applies the most right commands."""
+    def fits(rows, t):
+        decided = redecide(rows, lang, t)
+        s = summary(decided)
+        ok = worst_wrong_applied(decided) <= 1.0 and s.get("talk_applied", 0) == 0 and s.get("talk_asked", 0) <= 5.0
+        return (ok, s["applied_right"], s["right"]), s, worst_wrong_applied(decided)
+
+    base, best = Thresholds(), None
+    if "pocketsphinx" in results:
+        for apply in (0.55, 0.65, 0.75, 0.85, 0.9, 0.95):
+            for high in (0.85, 0.9, 0.95, 0.98):
+                if high < apply:
+                    continue
+                t = dataclasses.replace(base, apply=apply, high=high)
+                key, s, worst = fits(results["pocketsphinx"]["rows"], t)
+                print(f"pocketsphinx apply {apply} high {high}: right {s['right']}% applied right {s['applied_right']}% "
+                      f"worst wrong&applied {worst}% talk {s.get('talk_asked')}/{s.get('talk_applied')}", file=sys.stderr)
+                if best is None or key > best[0]:
+                    best = (key, t)
+        base, best = best[1], None
+    if "whisper" in results:
+        for sharpness in (0.25, 0.5, 0.75, 1.0, 1.5):
+            for gap in (1.0, 2.0, 3.0, 4.0, 6.0):
+                t = dataclasses.replace(base, whisper_sharpness=sharpness, whisper_reject_gap=gap)
+                key, s, worst = fits(results["whisper"]["rows"], t)
+                print(f"whisper sharpness {sharpness} gap {gap}: right {s['right']}% applied right {s['applied_right']}% "
+                      f"worst wrong&applied {worst}% talk {s.get('talk_asked')}/{s.get('talk_applied')}", file=sys.stderr)
+                if best is None or key > best[0]:
+                    best = (key, t)
+        base = best[1]
+    return base
+
+
+def changed(t: Thresholds) -> str:
+    return ", ".join(f"{f.name}={getattr(t, f.name)}" for f in dataclasses.fields(t) if getattr(t, f.name) != f.default)
+
+
+def retune(tuning: str, reported: str) -> None:
+    """Thresholds chosen on a saved tuning run; both runs' tables, as decided with the defaults and with the choice."""
+    lang = understanding()
+    tuned, held_out = json.loads(Path(tuning).read_text()), json.loads(Path(reported).read_text())
+    chosen = tune(tuned, lang)
+    print(f"Chosen on the tuning half: {changed(chosen) or 'the defaults'}\n")
+    for title, results in (("Tuning half (chosen on these)", tuned), ("Reported half (held out)", held_out)):
+        for label, t in (("defaults", Thresholds()), ("chosen", chosen)):
+            decided = {engine: dict(data, rows=redecide(data["rows"], lang, t)) for engine, data in results.items()}
+            print(f"### {title}, thresholds: {label}\n\n{table(decided)}\n")
 
 
 def main() -> None:
@@ -186,7 +230,11 @@ def main() -> None:
     parser.add_argument("--cache", help="keep the synthesised corpus in this folder (reused between runs)")
     parser.add_argument("--save", help="write every row as JSON here")
     parser.add_argument("--worker", help=argparse.SUPPRESS)
+    parser.add_argument("--retune", nargs=2, metavar=("TUNING_JSON", "REPORTED_JSON"),
+                        help="no decoding: choose thresholds on a saved tuning run, and report a saved reported run with them")
     args = parser.parse_args()
+    if args.retune:
+        return retune(*args.retune)
     if args.worker:
         return worker(args)
     engines = [e for e in args.engines.split(",") if e != "vosk" or args.vosk_model]
@@ -201,10 +249,11 @@ def main() -> None:
         results[engine] = json.loads(done.stdout)
     scratch.cleanup()
     lang = understanding()
-    if args.tune and "whisper" in results:
-        sharpness, gap = tune(results["whisper"]["rows"], lang)
-        print(f"chosen on the tuning half: sharpness {sharpness}, reject gap {gap}")
-        results["whisper (tuned)"] = dict(results["whisper"], rows=redecide(results["whisper"]["rows"], lang, sharpness, gap))
+    if args.tune:
+        chosen = tune(results, lang)
+        print(f"chosen on the tuning half: {changed(chosen)}")
+        for engine in list(results):
+            results[f"{engine} (tuned)"] = dict(results[engine], rows=redecide(results[engine]["rows"], lang, chosen))
     if args.save:
         Path(args.save).write_text(json.dumps(results, default=str))
     print(table(results))

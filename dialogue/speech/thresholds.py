@@ -66,8 +66,8 @@ class Thresholds:
 
     # The noisy room (`dialogue.speech.room`): below these speech-to-noise ratios the engine is not reliable
     # (the engines benchmark, docs/tuning_whisper.md), so `btuf voice` switches to push-to-talk.
-    whisper_too_noisy_db: float = 7.0  # Whisper still hears most commands at 10 dB, few at 5 dB in babble
-    pocketsphinx_too_noisy_db: float = 15.0  # PocketSphinx loses most commands below 20 dB
+    whisper_too_noisy_db: float = 7.0  # Whisper, neural voice, held out: 90% / 76% at 10 dB, 79% / 50% at 5 dB (white / babble)
+    pocketsphinx_too_noisy_db: float = 20.0  # PocketSphinx on the neural voice: 77% white, 46% babble at 20 dB (issue 16)
     usual_speech_level: float = 2000.0  # RMS of speech at a usual distance from the microphone, until some is heard
     room_settle_frames: int = 66  # 2 s of frames before the room's level is judged
     repeats_before_push_to_talk: int = 2  # commands in a row asked again

@@ -36,15 +36,15 @@ def cmd_demo(args: argparse.Namespace) -> int:
     owned.clean()  # only what an earlier demo wrote here goes; other files stay
     trees = TreeStore(out / "store", owned=owned.folder("store"))
     rows = []
-    how = "every operator line spoken by espeak-ng into PocketSphinx" if args.speech else "typed phrases"
+    how = f"every operator line spoken by espeak-ng into the recogniser ({args.asr})" if args.speech else "typed phrases"
     print(f"BTUF demo: the thesis's experiment (§4.3), {how}, on the simulated arm, headless"
           + (" (with the arm shown)" if args.gui else "") + ".\n")
     for phase, scenario, transcript in demo_transcripts():
         print(f"== {phase.capitalize()}, '{scenario}' scenario ({transcript.name}) ==")
         owned.folder(phase.replace(" ", ""))  # recorded as the demo's, so the next demo cleans it
         options = SessionOptions(out / phase.replace(" ", ""), scenario=scenario, seed=args.seed, store=trees,
-                                 gui=args.gui, registry=skills, narrate=lambda line: print(f"    {line}", flush=True),
-                                 force=True)
+                                 gui=args.gui, registry=skills, asr=args.asr,
+                                 narrate=lambda line: print(f"    {line}", flush=True), force=True)
         if args.speech:
             manager = speak_transcript(transcript, options,
                                        on_say=lambda text: print(f"> (says) {text}", flush=True),
@@ -79,4 +79,6 @@ def add_commands(commands) -> None:
     demo.add_argument("--gui", action="store_true", help="show the arm in a window")
     demo.add_argument("--speech", action="store_true",
                       help="speak every operator line with espeak-ng into the recogniser (speech in the loop)")
+    demo.add_argument("--asr", choices=("auto", "whisper", "pocketsphinx", "vosk"), default="auto",
+                      help="the recogniser --speech hears with (default: auto, whisper when installed)")
     demo.set_defaults(func=cmd_demo)

@@ -200,7 +200,7 @@ def speak_transcript(path: str | Path, options: SessionOptions, *,
         raise BTUFError("The spoken demo needs espeak-ng to speak the operator's lines (sudo apt-get install espeak-ng).")
     lines = read_transcript(path)
     manager = open_session(options, fresh=True)
-    recognizer = make_recognizer("pocketsphinx", manager.understanding)
+    recognizer = make_recognizer(options.asr, manager.understanding, options.vosk_model)
     count = 0
 
     def say(text: str, rate: int = 150):

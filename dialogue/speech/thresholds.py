@@ -39,6 +39,12 @@ class Thresholds:
     settling_utterances: int = 3  # only a session's first utterances are decoded a second time
     phone_loop_weight: float = 2.0  # the phone loop's language weight: free phones, lightly held by the bigram
 
+    # Whisper (`dialogue.speech.whisper_engine`), chosen on the tuning half of bench_speech_engines (docs/tuning_whisper.md).
+    whisper_context_seconds: float = 5.0  # log-mels padded to at least this; longer utterances get their length + 0.5 s
+    whisper_sharpness: float = 1.0  # confidence = exp(sharpness x mean token log-probability) x (1 - no-speech prob.)
+    whisper_reject_gap: float = 6.0  # nats the free decode may beat the grammar's sentence by before it is talk
+    whisper_no_speech: float = 0.6  # above this no-speech probability nothing was said
+
     # Cleaning (`dialogue.speech.cleaning`).
     over_subtraction: float = 1.5  # how many times the noise spectrum is taken away
     keep: float = 0.05  # never below this share of a frame's magnitude, which keeps musical noise down
@@ -57,3 +63,11 @@ class Thresholds:
     voiced_over_floor: float = 4.0  # a voiced frame is this many times the room's noise level...
     voiced_margin: float = 60.0  # ...plus this, since WebRTC's VAD also fires on steady hiss
     push_to_talk_seconds: float = 20.0  # an utterance between two key presses ends here
+
+    # The noisy room (`dialogue.speech.room`): below these speech-to-noise ratios the engine is not reliable
+    # (the engines benchmark, docs/tuning_whisper.md), so `btuf voice` switches to push-to-talk.
+    whisper_too_noisy_db: float = 7.0  # Whisper, neural voice, held out: 90% / 76% at 10 dB, 79% / 50% at 5 dB (white / babble)
+    pocketsphinx_too_noisy_db: float = 20.0  # PocketSphinx on the neural voice: 77% white, 46% babble at 20 dB (issue 16)
+    usual_speech_level: float = 2000.0  # RMS of speech at a usual distance from the microphone, until some is heard
+    room_settle_frames: int = 66  # 2 s of frames before the room's level is judged
+    repeats_before_push_to_talk: int = 2  # commands in a row asked again

@@ -40,7 +40,7 @@ def cmd_repair(args: argparse.Namespace) -> int:
 def add_commands(commands) -> None:
     session = commands.add_parser("session", help="look after chat and replay sessions",
                                   description="Look after sessions: 'btuf session repair NAME' mends a damaged journal.")
-    actions = session.add_subparsers(dest="action", metavar="ACTION", required=True)
+    actions = session.add_subparsers(dest="action", metavar="ACTION", required=True, help="what to do with the session")
     mend = actions.add_parser("repair", help="mend a damaged session journal", description=cmd_repair.__doc__)
     mend.add_argument("name", nargs="?", help="the session's name, as given to chat --session")
     mend.add_argument("--folder", metavar="DIR", help="a replay's session folder (replay --session DIR) instead")

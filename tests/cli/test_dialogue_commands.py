@@ -72,8 +72,9 @@ def test_replay_of_a_missing_audio_file_is_a_message(tmp_path):
     transcript = tmp_path / "voice.txt"
     transcript.write_text("@hello.wav\n")
     result = btuf("replay", transcript, "--store", tmp_path / "store", "--session", tmp_path / "s")
-    assert result.returncode == 1 and "Traceback" not in result.stderr
-    assert result.stderr.strip() == f"btuf: There is no audio file {tmp_path / 'hello.wav'}."
+    # one failed turn, and the replay goes on (issue 15): said in the dialogue, never a traceback
+    assert result.returncode == 0 and "Traceback" not in result.stderr
+    assert f"There is no audio file {tmp_path / 'hello.wav'}." in result.stdout
 
 
 def test_demo_tells_the_thesis_story(tmp_path):
@@ -134,7 +135,7 @@ def test_transcribe_prints_one_json_line_per_file(tmp_path):
     assert result.returncode == 1 and "Traceback" not in result.stderr
     first, second = (json.loads(line) for line in result.stdout.splitlines())
     assert first["file"] == str(wav) and {"text", "confidence", "fit", "intents"} <= first.keys()
-    assert second == {"file": str(bad), "error": f"{bad} is not a PCM WAV file (file does not start with RIFF id)."}
+    assert second == {"file": str(bad), "error": f"{bad} is not a WAV file."}
 
 
 @pytest.mark.parametrize("options", [[], ["--push-to-talk"]], ids=["endpointing", "push-to-talk"])

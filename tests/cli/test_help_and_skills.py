@@ -38,7 +38,9 @@ def test_skills_json_is_the_manifest(registry):
     assert reach == {"id": "ReachObjectWithArm", "kind": "action", "name": "reach object",
                      "spoken": ["reach object", "reach the object", "reach for the object"],
                      "description": registry.spec("ReachObjectWithArm").description,
-                     "needs": ["not ArmBlockedByTable", "ObstacleRemoved"], "achieves": ["ObjectReachedWithArm"]}
+                     "needs": ["not ArmBlockedByTable", "ObstacleRemoved"], "achieves": ["ObjectReachedWithArm"],
+                     "lexicon": registry.spec("ReachObjectWithArm").to_json()["lexicon"]}
+    assert "reach for" in reach["lexicon"]["verbs"] and reach["lexicon"]["acts_on"] == "object"  # how people say it
 
 
 def test_skills_for_people():

@@ -26,7 +26,7 @@ def test_the_history_lists_the_fix_against_the_failure(tmp_path):
     assert text.returncode == 0, text.stderr
     assert text.stdout.splitlines() == [
         "1. 'check if obstacle removed, otherwise remove obstacle'",
-        "   edit: check if obstacle removed, otherwise remove obstacle",
+        "   edit: check if obstacle removed, otherwise remove obstacle before reach object",
         "   added step 2: remove obstacle (check: obstacle removed)",
         "   after a run that failed at step 2: I could not reach the object: an obstacle is in the way of the object "
         "(the box at x -0.10 m, y +0.03 m): remove the obstacle first.",

@@ -200,6 +200,6 @@ def test_chat_with_view_prints_the_address_and_saves_a_video_per_run(tmp_path):
                              env=env, cwd=ROOT, timeout=300)
     assert process.returncode == 0, process.stderr
     assert "View: http://127.0.0.1:" in process.stdout
-    videos = list((tmp_path / "data" / "btuf" / "sessions" / "watched" / "pictures").glob("run-*.apng"))
+    videos = list((tmp_path / "store" / "sessions" / "watched" / "pictures").glob("run-*.apng"))  # sessions beside --store
     assert [v.name for v in videos] == ["run-001.apng"] and f"(video: {videos[0]})" in process.stdout
     assert b"acTL" in videos[0].read_bytes()

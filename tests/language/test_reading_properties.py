@@ -6,7 +6,7 @@ import pytest
 from hypothesis import assume, given, settings, strategies as st
 
 from btuf import new_tree
-from dialogue.language.reading import Reader, Situation
+from dialogue.language.reading import AMBIGUOUS, Reader, Situation
 from skills import load_registry
 
 REGISTRY = load_registry(plugins=False)
@@ -23,6 +23,8 @@ def _orders():
         for verb in spec.lexicon.verbs:
             if verb in ("check", "look", "put on") or len(verb.split()) > 4:
                 continue  # frame words and destinations: read with what follows them, tested in the corpora
+            if tuple(verb.split()) in AMBIGUOUS:
+                continue  # "reset" alone asks whether a step or the scene is meant (tested below)
             thing = spec.lexicon.acts_on
             found.append((verb, thing, spec.id))
     return found
@@ -74,3 +76,9 @@ def test_talk_without_a_skill_or_command_word_never_acts(words, running, asking)
 def test_a_stop_is_never_refused_while_the_arm_moves(said):
     read = READER.read(said, TREE, Situation(running=True))
     assert read.understood and [i.name for i in read.intents][:1] == ["stop"]
+
+
+@pytest.mark.parametrize("said", ["reset", "Reset, please.", "start over", "ok start again"])
+def test_words_that_mean_two_things_are_asked_about_never_done(said):
+    read = READER.read(said, TREE)
+    assert not read.understood and not read.pending and read.question and "scene" in read.question

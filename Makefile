@@ -1,6 +1,6 @@
 # The two commands a newcomer needs: `make demo` and `make test`.
 # Both bootstrap the machine first (see scripts/bootstrap.sh).
-.PHONY: demo test bench bench-speech bench-speech-enrolled tune-speech bootstrap clean
+.PHONY: demo test test-slow bench bench-speech bench-speech-enrolled tune-speech bootstrap clean
 
 VENV := .venv
 BTUF := $(VENV)/bin/btuf
@@ -11,10 +11,14 @@ bootstrap:
 demo: bootstrap
 	$(BTUF) demo
 
-# pytest, then the wheel installed outside the checkout runs parse, check and the demo (scripts/check_wheel.sh).
+# pytest (all but the slow fuzz runs), then the wheel installed outside the checkout runs parse, check and the
+# demo (scripts/check_wheel.sh). `make test-slow` runs the slow ones: 10,000 fuzz lines, 100 hostile WAVs.
 test: bootstrap
-	$(VENV)/bin/python -m pytest
+	$(VENV)/bin/python -m pytest -m "not slow"
 	PYTHON=$(VENV)/bin/python scripts/check_wheel.sh
+
+test-slow: bootstrap
+	$(VENV)/bin/python -m pytest -m slow
 
 bench: bootstrap
 	$(VENV)/bin/python tests/benchmarks/bench_core.py

@@ -14,7 +14,7 @@ from btuf.guided import all_steps, behaviours, goal_conditions, is_chain, chain_
 from btuf.model import Tree
 
 from .mentions import NEGATIONS, Found, Mentions, step_number
-from .words import ORDINALS, number_at
+from .words import ORDINALS, find_phrase, number_at
 
 __all__ = ["read_edit", "tidy", "VOCABULARY"]
 
@@ -47,15 +47,6 @@ _INDEX_WORDS = {"position", "step", "place", "number", "spot", "slot", "pos"}
 VOCABULARY = (_GOAL_HEADS | _GOAL_LINKS | _CHECK_HEADS | _ROBUST | _MOVE | _INDEX_LEADS | _INDEX_WORDS
               | {w for phrases in (_REMOVE, _BEFORE, _AFTER, _START, _END) for p in phrases for w in p}
               | {"add", "insert", "include", "append", "step", "steps", "sure", "make", "more", "between"})
-
-
-def _has(words: list[str], phrases) -> tuple[int, int] | None:
-    for phrase in phrases:
-        n = len(phrase)
-        for i in range(len(words) - n + 1):
-            if tuple(words[i:i + n]) == phrase:
-                return i, i + n
-    return None
 
 
 def _steps(tree: Tree | None) -> list[tuple[int, str | None, Any]]:
@@ -112,7 +103,7 @@ def _position(words: list[str], m: Mentions, used: set[int]) -> tuple[Intent | N
                 return f"check:{found.what}", None
         return None, None
 
-    span = _has(words, [("between",)])
+    span = find_phrase(words, [("between",)])
     if span:
         what, index = anchor_after(span[1])
         if what and index is not None:
@@ -122,7 +113,7 @@ def _position(words: list[str], m: Mentions, used: set[int]) -> tuple[Intent | N
                 anchors.add(second)
             return {"after": what}, True, False, anchors
     for phrases, side in ((_BEFORE, "before"), (_AFTER, "after")):
-        span = _has(words, phrases)
+        span = find_phrase(words, phrases)
         if span is None:
             continue
         k = span[1]
@@ -150,17 +141,17 @@ def _position(words: list[str], m: Mentions, used: set[int]) -> tuple[Intent | N
                 return {"index": ORDINALS[words[j]]}, True, ORDINALS[words[j]] == 1, anchors
             if number_at(words, j) is not None and j == i + 1:
                 return {"index": number_at(words, j)}, True, False, anchors
-    if _has(words, [("as", "step"), ("step",)]):
+    if find_phrase(words, [("as", "step"), ("step",)]):
         for i, word in enumerate(words):
             number = step_number(words, i)
             if number is not None and i > 0 and words[i - 1] in ("as", "be", "is", "at"):
                 return {"index": number}, True, False, anchors
-    if _has(words, _END):
+    if find_phrase(words, _END):
         return None, True, False, anchors
-    if _has(words, _START):
+    if find_phrase(words, _START):
         # "do it first" is relative to what failed; "at the start" names the place
-        relative = _has(words, [("first",), ("firstly",), ("first", "of", "all"), ("beforehand",)]) is not None and \
-            _has(words, [("at", "the", "start"), ("at", "the", "beginning"), ("to", "the", "start"), ("to", "the", "top"),
+        relative = find_phrase(words, [("first",), ("firstly",), ("first", "of", "all"), ("beforehand",)]) is not None and \
+            find_phrase(words, [("at", "the", "start"), ("at", "the", "beginning"), ("to", "the", "start"), ("to", "the", "top"),
                          ("at", "the", "top"), ("to", "the", "beginning"), ("at", "the", "front")]) is None
         return {"index": 1}, True, relative, anchors
     return None, False, False, anchors
@@ -181,7 +172,7 @@ def _targets(words: list[str], m: Mentions, tree: Tree | None, skip: set[int] = 
                 found.append((j, {"step": number_at(words, j + 1)}))
                 j += 2
     for phrase in (("last", "step"), ("last", "one"), ("last", "action"), ("final", "step"), ("last", "thing")):
-        span = _has(words, [phrase])
+        span = find_phrase(words, [phrase])
         if span:
             found.append((span[0], {"last": True}))
     if "last" in words:  # "the last two steps"
@@ -189,7 +180,7 @@ def _targets(words: list[str], m: Mentions, tree: Tree | None, skip: set[int] = 
         count = number_at(words, k + 1)
         if count and 1 < count <= 10 and k + 2 < len(words) and words[k + 2] in ("steps", "actions", "ones", "things"):
             found.extend((k + n / 10, {"last": True}) for n in range(count))
-    goal = _has(words, [("done", "when"), ("goal",), ("goal", "condition"), ("finish", "condition"), ("stop", "condition")])
+    goal = find_phrase(words, [("done", "when"), ("goal",), ("goal", "condition"), ("finish", "condition"), ("stop", "condition")])
     if goal:
         found.append((goal[0], {"condition": 1}))
     chains = {s for _, s, node in _steps(tree) if is_chain(node)}
@@ -298,7 +289,7 @@ def targets_in(reader, words: list[str], tree: Tree | None) -> list[Intent]:
 
 def _failing(words: list[str], m: Mentions) -> bool:
     """ "if the grasp does not work": a step said to fail, so a check that it worked."""
-    return bool(m.actions) and bool(set(words) & {"if", "when", "unless", "whenever", "case"}) and _has(words, _FAILING) is not None
+    return bool(m.actions) and bool(set(words) & {"if", "when", "unless", "whenever", "case"}) and find_phrase(words, _FAILING) is not None
 
 
 def read_edit(reader, words: list[str], tree: Tree | None, situation, before: list[Intent]) -> list[Intent] | None:
@@ -311,7 +302,7 @@ def read_edit(reader, words: list[str], tree: Tree | None, situation, before: li
     if _is_goal(words, m):
         return _goal(reader, words, m)
     if m.conditions and said & (_CHECK_HEADS | {"sure"}) and not said & {"check", "chain", "step"} - {"check"} \
-            and not _has(words, [("the", "check"), ("check", "step"), ("the", "obstacle", "check")]):
+            and not find_phrase(words, [("the", "check"), ("check", "step"), ("the", "obstacle", "check")]):
         return _check(reader, words, m, tree, situation)
     removal = _removal(words, m, tree)
     if removal is not None:
@@ -334,9 +325,9 @@ def _is_goal(words: list[str], m: Mentions) -> bool:
     said = set(words)
     if said & {"goal", "aim", "until", "objective", "endpoint", "criteria", "criterion", "completion"}:
         return True
-    if _has(words, [("finish", "line"), ("end", "goal"), ("end", "state")]):
+    if find_phrase(words, [("finish", "line"), ("end", "goal"), ("end", "state")]):
         return True
-    if _has(words, [("end", "condition"), ("finish", "condition"), ("stop", "condition"), ("done", "when"),
+    if find_phrase(words, [("end", "condition"), ("finish", "condition"), ("stop", "condition"), ("done", "when"),
                     ("done", "once"), ("success", "is"), ("stop", "once"), ("stop", "when"), ("call", "it", "a", "day")]):
         return True
     for i, word in enumerate(words):
@@ -366,7 +357,7 @@ def _goal(reader, words: list[str], m: Mentions) -> list[Intent] | None:
 
 
 def _remove_span(words: list[str]) -> tuple[int, int] | None:
-    span = _has(words, _REMOVE)
+    span = find_phrase(words, _REMOVE)
     if span is not None:
         return span
     for head in ("take", "leave", "cut", "taking", "took"):  # "take the inspect step out"
@@ -383,7 +374,7 @@ def _remove_goal(words: list[str]) -> list[Intent] | None:
     if span is None:
         return None
     rest = words[span[1]:]
-    if _has(rest, [("done", "when"), ("goal",), ("goals",), ("finish", "condition"), ("end", "condition"), ("done", "condition")]):
+    if find_phrase(rest, [("done", "when"), ("goal",), ("goals",), ("finish", "condition"), ("end", "condition"), ("done", "condition")]):
         number = next((number_at(rest, i + 1) for i, w in enumerate(rest) if w in ("goal", "condition") and number_at(rest, i + 1)), None)
         return [{"intent": "remove", "target": {"condition": number or 1}}]
     return None
@@ -468,7 +459,7 @@ def _move(reader, words: list[str], m: Mentions, tree: Tree | None) -> list[Inte
         low, high = sorted(numbers)
         return [{"intent": "move", "target": {"step": high}, "at": {"before": steps[low]}}]
     explicit, _, _, _ = _position(words, m, set())
-    nudge = None if explicit and "index" in explicit and not _has(words, [("by",)]) else _nudge(words, numbers, existing, steps)
+    nudge = None if explicit and "index" in explicit and not find_phrase(words, [("by",)]) else _nudge(words, numbers, existing, steps)
     if nudge is not None:
         return nudge
     if swap and len(existing) >= 2:
@@ -480,7 +471,7 @@ def _move(reader, words: list[str], m: Mentions, tree: Tree | None) -> list[Inte
     if not said_at:
         return None
     movers = [f for k, f in existing if k not in anchors]
-    last = _has(words, [("last", "step"), ("last", "one"), ("final", "step")])
+    last = find_phrase(words, [("last", "step"), ("last", "one"), ("final", "step")])
     number_target = next((step_number(words, i) for i in range(len(words)) if step_number(words, i)
                           and not (at and at.get("index") == step_number(words, i))), None)
     if last and not movers:
@@ -514,7 +505,7 @@ def _nudge(words: list[str], numbers: list[int], existing, steps: dict) -> list[
     if not said & {"up", "down", "earlier", "later", "forward", "back", "backward"} or not said & {"one", "1", "place", "step"}:
         return None
     numbers = [n for i, n in enumerate(numbers)]
-    if numbers and not (existing and _has(words, [("one", "up"), ("one", "down"), ("by", "one"), ("by", "1"), ("up", "one"), ("down", "one")]) and len(numbers) == 1 and not _has(words, [("step",)])):
+    if numbers and not (existing and find_phrase(words, [("one", "up"), ("one", "down"), ("by", "one"), ("by", "1"), ("up", "one"), ("down", "one")]) and len(numbers) == 1 and not find_phrase(words, [("step",)])):
         number, target = numbers[0], {"step": numbers[0]}
     elif existing:
         skill = existing[0][1].what

@@ -7,7 +7,7 @@ as an edit. Phrases are matched on whole words, longest first.
 
 from __future__ import annotations
 
-from .words import number_at
+from .words import find_phrase, number_at
 
 __all__ = ["SessionPhrases"]
 
@@ -101,15 +101,6 @@ def _phrases(texts: list[str]) -> list[tuple[str, ...]]:
     return sorted((tuple(t.split()) for t in texts), key=len, reverse=True)
 
 
-def _find(words: list[str], phrases: list[tuple[str, ...]]) -> tuple[int, int] | None:
-    for phrase in phrases:
-        n = len(phrase)
-        for i in range(len(words) - n + 1):
-            if tuple(words[i:i + n]) == phrase:
-                return i, i + n
-    return None
-
-
 class SessionPhrases:
     def __init__(self) -> None:
         self._commands = [(name, _phrases(texts)) for name, texts in _PHRASES.items()]
@@ -135,14 +126,14 @@ class SessionPhrases:
                     rest = words[len(phrase):]
                     if kind == "yes" and rest and rest[0] in ("no", "not"):
                         continue
-                    if self.answer(rest, True) is not None or _find(rest, self._no + self._yes) == (0, len(rest)) or \
+                    if self.answer(rest, True) is not None or find_phrase(rest, self._no + self._yes) == (0, len(rest)) or \
                             (kind == "yes" and rest in (["proceed"], ["go", "ahead"], ["carry", "on"], ["do", "it"], ["continue"])):
                         rest = []  # "yeh do it", "no, that's not what I meant", "yes, proceed": the answer said twice
                     while rest and rest[0] in ("i", "meant", "mean", "no", "the", "instead", "rather"):
                         rest = rest[1:]
                     return kind, rest
             for phrase in phrases:
-                if len(words) <= len(phrase) + 2 and _find(words, [phrase]) and len(phrase) >= 2:
+                if len(words) <= len(phrase) + 2 and find_phrase(words, [phrase]) and len(phrase) >= 2:
                     return kind, []
         return None
 
@@ -160,7 +151,7 @@ class SessionPhrases:
             return [{"intent": "execute"}], []
         best = None
         for name, phrases in self._commands:
-            span = _find(words, phrases)
+            span = find_phrase(words, phrases)
             if span is None:
                 continue
             length = span[1] - span[0]
@@ -192,9 +183,9 @@ class SessionPhrases:
         if obstacle and said & {"back", "original", "respawn", "return", "restore", "reset"} and \
                 not said & {"aside", "away", "push", "shove", "remove", "clear", "move"}:
             return [{"intent": "reset_scene", "_guess": True}], []  # "put the box back where it was", "respawn the box"
-        if "table" in said and _find(words, _phrases(["start over", "start again", "over again"])):
+        if "table" in said and find_phrase(words, _phrases(["start over", "start again", "over again"])):
             return [{"intent": "reset_scene", "_guess": True}], []
-        if "table" in said and _find(words, _phrases(["way it was", "at the start", "as it was", "how it was",
+        if "table" in said and find_phrase(words, _phrases(["way it was", "at the start", "as it was", "how it was",
                                                       "like it was", "back up", "set up"])) and \
                 not said & {"cup", "object", "mug", "it", "item", "thing"}:
             return [{"intent": "reset_scene", "_guess": True}], []
@@ -215,7 +206,7 @@ class SessionPhrases:
 
     def _named(self, words: list[str], saved: tuple[str, ...]):
         for kind, phrases in (("new", self._new), ("save", self._save), ("load", self._load)):
-            span = _find(words, phrases)
+            span = find_phrase(words, phrases)
             if span is None:
                 continue
             start, end = span
@@ -224,11 +215,11 @@ class SessionPhrases:
             name_words = words[end:]
             for marker in (("by", "the", "name", "of"), ("under", "the", "name"), ("with", "the", "name"), ("called",),
                            ("named",), ("as",)):
-                at = _find(name_words, [marker])
+                at = find_phrase(name_words, [marker])
                 if at is not None:
                     name_words = name_words[at[1]:]
                     break
-            cut = _find(name_words, _phrases(["and run it", "and execute it", "and try it", "and then run it", "and run",
+            cut = find_phrase(name_words, _phrases(["and run it", "and execute it", "and try it", "and then run it", "and run",
                                               "then run it", "and start it", "and test it"]))
             if cut is not None:
                 name_words = name_words[:cut[0]]
@@ -255,7 +246,7 @@ class SessionPhrases:
         if not said & {"load", "open", "fetch", "bring", "get", "run", "use", "reload", "restore"}:
             return None
         for name in sorted(saved, key=len, reverse=True):
-            span = _find(words, [tuple(name.lower().split())])
+            span = find_phrase(words, [tuple(name.lower().split())])
             if span is None:
                 continue
             intents: list[dict] = [{"intent": "load", "name": name}]

@@ -12,7 +12,7 @@ from typing import Iterable
 from rapidfuzz import process
 from rapidfuzz.distance import OSA
 
-__all__ = ["tokens", "Corrector", "forms", "NUMBERS", "ORDINALS", "number_at"]
+__all__ = ["tokens", "Corrector", "forms", "find_phrase", "NUMBERS", "ORDINALS", "number_at"]
 
 _CONTRACTIONS = {
     "isnt": "is not", "arent": "are not", "wasnt": "was not", "werent": "were not", "dont": "do not",
@@ -64,6 +64,16 @@ def tokens(text: str) -> list[str]:
     while out and out[0] in (",", ">"):
         out.pop(0)
     return out
+
+
+def find_phrase(words: list[str], phrases) -> tuple[int, int] | None:
+    """Where the first of `phrases` (word tuples, tried in order) is said in `words`: (start, end), or None."""
+    for phrase in phrases:
+        n = len(phrase)
+        for i in range(len(words) - n + 1):
+            if tuple(words[i:i + n]) == phrase:
+                return i, i + n
+    return None
 
 
 def number_at(words: list[str], i: int) -> int | None:

@@ -13,6 +13,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
+from .errors import SessionError
 from .journal import Journal
 from .lock import LOCK_NAME, SessionLock, lock_session
 from .owned import OwnedFolder
@@ -42,7 +43,7 @@ class Session:
     def file(self, relative: str) -> Path:
         """A path for a file BTUF writes in the session (a picture, final.yaml), recorded as BTUF's."""
         if self.folder is None:
-            raise ValueError("a read-only session writes no files")
+            raise SessionError("This session is open read-only, so nothing is written in it.")
         return self.folder.file(relative)
 
     def picture_path(self, stem: str, suffix: str = ".png") -> Path:

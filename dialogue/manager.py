@@ -149,7 +149,7 @@ class DialogueManager:
                  fresh_world_factory: Callable[[], Any] | None = None, session: Any = None) -> None:
         """`fresh_world_factory` opens a headless world at the scenario's start (same scenario and seed as
         `world_factory`'s): with it, a success from a changed world is checked from the start. `session`
-        (dialogue.session.Session) is the journal, files and lock of a session opened safely; without it,
+        (btuf.session.Session) is the journal, files and lock of a session opened safely; without it,
         the folder is used as it is (tests)."""
         self.registry = registry
         self.session_dir = Path(session_dir)
@@ -602,10 +602,10 @@ class DialogueManager:
         turn.tree_text = text_tree(self.tree, self.registry, statuses)
         if self.pictures:
             self._picture_count += 1
-            kind = "run" if run else "tree"
-            name = f"pictures/{self._picture_count:03d}-{kind}.png"
+            stem = f"{self._picture_count:03d}-{'run' if run else 'tree'}"
             try:
-                where = self.session.picture(name) if self.session is not None else self.session_dir / name
+                where = (self.session.picture_path(stem) if self.session is not None
+                         else self.session_dir / "pictures" / f"{stem}.png")
                 picture = render(self.tree, where, self.registry, statuses)
             except OutputError as error:  # a full disk: the change is on disk already, so say so and go on
                 kept = " (the change was kept in the journal)" if turn.changed else ""

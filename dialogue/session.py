@@ -17,9 +17,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from btuf import BTUFError, Journal, OwnedFolder, SessionLock, TreeStore, lock_session
-from btuf.errors import SessionError
-from btuf.lock import LOCK_NAME
+from btuf import BTUFError, TreeStore
+from btuf import open_session as open_folder  # the one safe opening of a session folder (claim, lock, clean, journal)
 from btuf.model import Tree
 from btuf.registry import SkillRegistry
 
@@ -27,7 +26,7 @@ from .manager import DialogueManager, Turn
 from .observer import SessionObserver
 from .transcript import Replay, TranscriptLine, read_transcript, replay
 
-__all__ = ["SessionOptions", "Session", "open_folder", "world_factory", "open_session", "run_transcript", "speak_transcript"]
+__all__ = ["SessionOptions", "open_folder", "world_factory", "open_session", "run_transcript", "speak_transcript"]
 
 
 @dataclass(frozen=True)
@@ -60,68 +59,6 @@ def world_factory(scenario: str, seed: int, gui: bool) -> Callable[[], Any]:
         return SimWorld(scenario, seed=seed, gui=gui)
 
     return make
-
-
-JOURNAL_NAME = "journal.jsonl"
-# What a session folder written by a BTUF from before owned folders holds; such a folder is
-# taken over to be resumed (its files are kept and never cleaned).
-OLDER_SESSION_FILES = frozenset({JOURNAL_NAME, "pictures", "final.yaml", "voice", LOCK_NAME})
-
-
-@dataclass
-class Session:
-    """An open session folder: its journal, what BTUF wrote there, and its lock (None when read-only)."""
-
-    path: Path
-    journal: Journal
-    folder: OwnedFolder | None
-    lock: SessionLock | None
-
-    @property
-    def read_only(self) -> bool:
-        return self.lock is None
-
-    def file(self, relative: str) -> Path:
-        """A path for a file BTUF writes in the session, recorded so that a fresh start removes it."""
-        if self.folder is None:
-            raise SessionError("This session is open read-only, so nothing is written in it.")
-        return self.folder.file(relative)
-
-    def picture(self, relative: str) -> Path:
-        """Where a picture goes; the .dot that `render` writes beside it is recorded too."""
-        self.file(str(Path(relative).with_suffix(".dot")))
-        return self.file(relative)
-
-    def close(self) -> None:
-        """Close the journal and give the session up (idempotent)."""
-        self.journal.close()
-        if self.lock is not None:
-            self.lock.release()
-
-
-def open_folder(path: str | Path, *, fresh: bool = False, read_only: bool = False) -> Session:
-    """Open the session folder `path`: claimed (never someone else's), locked, cleaned if `fresh`, journaled.
-
-    The order matters: the lock comes before cleaning, so another BTUF's live
-    session is never emptied. `fresh` removes only what BTUF recorded writing
-    there. Read-only touches nothing: no marker, no lock, no journal write.
-    Raises `WriteRefused` (a folder of other files), `SessionLocked` (open in
-    another BTUF), `JournalDamaged` (a damaged record in the middle).
-    """
-    path = Path(path)
-    if read_only:
-        return Session(path, Journal.open(path / JOURNAL_NAME, read_only=True), None, None)
-    # A fresh start never adopts an unmarked folder: its old journal would be replayed, not replaced.
-    folder = OwnedFolder.claim(path, adopt=() if fresh else OLDER_SESSION_FILES)
-    lock = lock_session(path)
-    try:
-        if fresh:
-            folder.clean()
-        journal = Journal.open(folder.file(JOURNAL_NAME))
-    except BaseException:
-        lock.release()
-        raise
-    return Session(path, journal, folder, lock)
 
 
 def open_session(options: SessionOptions, *, fresh: bool = False) -> DialogueManager:

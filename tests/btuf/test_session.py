@@ -69,3 +69,13 @@ def test_read_only_creates_nothing(tmp_path):
     with open_session(tmp_path / "none", read_only=True) as session:
         assert session.journal.records == []
     assert not (tmp_path / "none").exists()
+
+
+def test_a_read_only_session_refuses_to_write_in_words(tmp_path, registry):
+    from btuf.errors import SessionError
+
+    with open_session(tmp_path / "s") as first:
+        _teach(first, registry)
+    with open_session(tmp_path / "s", read_only=True) as look:
+        with pytest.raises(SessionError, match="read-only"):
+            look.picture_path("001-tree")

@@ -186,6 +186,8 @@ class DialogueManager:
         self._picture_count = 0
         self.running: Runner | None = None
         self._fresh = FreshCheck(fresh_world_factory, registry) if fresh_world_factory is not None else None
+        if self._fresh is not None and not journal.read_only:
+            self._fresh.warm()  # its worker starts now, so it is ready before the first success can need it
         self._scene_changed = False  # a run has moved the world since it was built or reset
         self._from_start: dict[Tree, RunReport] = {}  # trees whose run from the scenario's start is known, and how it went
         self._checking: tuple[Tree, Future] | None = None  # a check from the start going on in the background
@@ -531,6 +533,8 @@ class DialogueManager:
             self._stop_teaching()
         elif report.outcome != "stopped":
             self._teach(report)  # the robot asks for help
+        if self.state is State.TEACHING and self._fresh is not None:
+            self._fresh.prepare()  # the fix's run will be from a changed world: its check's world is built meanwhile
         turn.replies.append(outcome_reply(report))
         self._show(turn, statuses=report.statuses, run=True)
 
@@ -599,6 +603,8 @@ class DialogueManager:
     def _show(self, turn: Turn, statuses: dict[str, str] | None = None, say: bool = False, run: bool = False) -> None:
         if not run:  # a run's statuses reach the observer through run_ended
             self.observer.tree_changed(self.tree)
+            if turn.changed:
+                self._check_ahead()  # before drawing: the check gets the picture's time too
         turn.tree_text = text_tree(self.tree, self.registry, statuses)
         if self.pictures:
             self._picture_count += 1

@@ -8,8 +8,8 @@ the words of an outcome, so all can be read and tested without a session.
 
 from __future__ import annotations
 
-import threading
-from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import BrokenExecutor, Future
+from dataclasses import dataclass
 from typing import Any, Callable
 
 from btuf import RunReport, Runner
@@ -17,7 +17,7 @@ from btuf.guided import addresses, all_steps, behaviours, plural
 from btuf.model import Kind, Tree, find_path
 from btuf.registry import SkillRegistry
 
-__all__ = ["narrated_runner", "outcome_reply", "fresh_reply", "step_to_teach_before", "FreshCheck", "with_fresh"]
+__all__ = ["narrated_runner", "outcome_reply", "fresh_reply", "step_to_teach_before", "FreshCheck", "SimWorlds", "with_fresh"]
 
 
 def narrated_runner(tree: Tree, registry: SkillRegistry, world: Any, narrate: Callable[[str], None],
@@ -84,39 +84,83 @@ def with_fresh(report: RunReport, fresh: RunReport | None) -> RunReport:
     return report
 
 
+@dataclass(frozen=True)
+class SimWorlds:
+    """Opens the simulated arm's world for a scenario and seed (PyBullet is loaded only when it is called).
+
+    A value, not a closure, so that it pickles: `FreshCheck` sends it to the
+    process that owns the second world."""
+
+    scenario: str = "base"
+    seed: int = 0
+    gui: bool = False
+
+    def __call__(self) -> Any:
+        from skills.world import SimWorld
+
+        return SimWorld(self.scenario, seed=self.seed, gui=self.gui)
+
+
 class FreshCheck:
     """The tree run from the scenario's start in a second, headless world, beside the visible run.
 
-    One background thread owns the second world: it builds it when the
-    first check needs it, runs each check, and puts the world back to the
-    start right after, while the conversation goes on. The run uses the
-    same skills, seed and collision accounting as the visible one, and
-    nothing of it is narrated. Cancelling a check's future, or `stop`,
-    ends it between two ticks.
+    One worker owns the second world: `warm` starts it ahead (beside the
+    first run, which is from the start and needs no check), `prepare` builds
+    the world once a run has failed (a fix and a check are coming; a session
+    whose runs all succeed from the start builds none), each check runs
+    there and the world is put back to the start right after, while the
+    conversation goes on. The run uses the same skills, seed and collision
+    accounting as the visible one, and nothing of it is narrated.
+    Cancelling a check's future, or `stop`, ends it between two ticks. The
+    simulated arm is checked in a process of its own, on the other core
+    (see `dialogue.fresh_worker`).
     """
 
     def __init__(self, world_factory: Callable[[], Any], registry: SkillRegistry) -> None:
         self._factory = world_factory
         self._registry = registry
-        self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="btuf-fresh")
-        self._world: Any = None
-        self._used = False  # the world has run since it was built or reset
-        self._halts: set[threading.Event] = set()  # one per check not finished yet
+        self._worker: Any = None  # started by the first use
+        self._count = 0  # checks started
         self._closed = False
+
+    def _started(self) -> Any:
+        if self._worker is None:
+            from . import fresh_worker
+
+            self._worker = (fresh_worker.ProcessWorker(self._factory) if isinstance(self._factory, SimWorlds)
+                            else fresh_worker.ThreadWorker(self._factory, self._registry))
+        return self._worker
+
+    def warm(self) -> None:
+        """Start the worker now (idempotent): a worker process takes a while to import PyBullet and the skills.
+
+        The world itself is built later (`prepare`, or the first check), so a session that never needs one builds none."""
+        if not self._closed:
+            self._started()
+
+    def prepare(self) -> None:
+        """Build the second world now, in the background: a failed run asks for a fix, and the fix's
+        "try again" then runs from a changed world, which is checked from the start."""
+        self._later("ready")
 
     def start(self, tree: Tree) -> "Future[RunReport]":
         """Run `tree` from the scenario's start; the future gives its report (or the error that stopped it).
 
         Cancelling the future stops that check between two ticks (or before it starts).
         """
-        halt = threading.Event()
-        self._halts.add(halt)
-        future = self._worker.submit(self._check, tree, halt)
-        future.add_done_callback(lambda f: self._halts.discard(halt))
+        self._count += 1
+        number = self._count
+        try:
+            future = self._started().submit("check", tree, number)
+        except (BrokenExecutor, RuntimeError) as error:  # a worker that died (or a closed check): no proof, said as such
+            future = Future()
+            future.set_exception(error)
+            return future
+        future.add_done_callback(lambda f: self._later("ready"))  # back to the start meanwhile
         original = future.cancel
 
         def cancel() -> bool:
-            halt.set()
+            self._worker.halt(number)
             return original()
 
         future.cancel = cancel  # type: ignore[method-assign]
@@ -124,53 +168,29 @@ class FreshCheck:
 
     def stop(self) -> None:
         """Stop every check that has not finished."""
-        for halt in list(self._halts):
-            halt.set()
+        if self._worker is not None:
+            self._worker.halt(self._count)
 
     def close(self) -> None:
-        """Stop any check, then close the second world (waits for the background thread)."""
+        """Stop any check, then close the second world (waits for the worker)."""
         if self._closed:
             return
         self._closed = True
+        if self._worker is None:
+            return
         self.stop()
-        self._worker.submit(self._close_world)
-        self._worker.shutdown(wait=True, cancel_futures=False)
-
-    # -- on the background thread -----------------------------------------------------
-
-    def _ready(self) -> Any:
-        if self._world is None:
-            self._world = self._factory()
-            self._used = False
-        elif self._used:
-            self._world.reset()
-            self._used = False
-        return self._world
-
-    def _check(self, tree: Tree, halt: threading.Event) -> RunReport:
-        world = self._ready()
-        self._used = True
-
-        def each_tick(runner: Runner) -> None:
-            if halt.is_set():
-                runner.stop()
-
         try:
-            return Runner(tree, self._registry, context=world, world=world, on_tick=each_tick).run()
-        finally:
-            self._later(self._ready)  # back to the start while the conversation goes on
+            self._worker.submit("close_world")
+        except (BrokenExecutor, RuntimeError):  # a worker that died: nothing to close
+            pass
+        self._worker.shutdown()
 
-    def _later(self, work: Callable[[], Any]) -> None:
+    def _later(self, job: str) -> None:
         try:
             if not self._closed:
-                self._worker.submit(work)
-        except RuntimeError:  # closed meanwhile: nothing more to get ready
+                self._started().submit(job)
+        except (BrokenExecutor, RuntimeError):  # closed meanwhile, or the worker is gone: nothing more to get ready
             pass
-
-    def _close_world(self) -> None:
-        if self._world is not None and hasattr(self._world, "close"):
-            self._world.close()
-        self._world = None
 
 
 def step_to_teach_before(tree: Tree, report: RunReport) -> str | None:

@@ -24,6 +24,7 @@ from btuf.registry import SkillRegistry
 
 from .manager import DialogueManager, Turn
 from .observer import SessionObserver
+from .runs import SimWorlds
 from .transcript import Replay, TranscriptLine, read_transcript, replay
 
 __all__ = ["SessionOptions", "open_folder", "world_factory", "open_session", "run_transcript", "speak_transcript"]
@@ -52,13 +53,7 @@ class SessionOptions:
 
 def world_factory(scenario: str, seed: int, gui: bool) -> Callable[[], Any]:
     """A function that opens a fresh simulated world (PyBullet is loaded only when it is called)."""
-
-    def make():
-        from skills.world import SimWorld
-
-        return SimWorld(scenario, seed=seed, gui=gui)
-
-    return make
+    return SimWorlds(scenario, seed, gui)
 
 
 def open_session(options: SessionOptions, *, fresh: bool = False) -> DialogueManager:

@@ -12,6 +12,7 @@ TBTN <= 13 and <= 17. Issue 17: the fresh check adds <= 0.5 s for the phase-2 tr
 
 from __future__ import annotations
 
+import os
 import shlex
 import statistics
 import sys
@@ -84,14 +85,20 @@ def main() -> None:
 def fresh_check_cost(rounds: int = 3, pause: float = 0.0) -> None:
     """Phase 2's "try again" (a success from a world the failed run changed) with and without the fresh check.
 
-    `pause` is the time between the fix's reply and "try again": 0 for lines back to back (the worst case, as
-    in a replay), a few seconds for a person reading the reply and typing.
+    `pause` is the time between the fix's reply and "try again": 0 for lines back to back from the session's
+    start (the worst case, as in a replay), a few seconds for a person reading the reply and typing. Also
+    printed: what starting the check's worker with the session costs the first run's reply ("run it"), the
+    added time as a share of the check's own simulated seconds, and the machine's load (other people's work
+    inflates every wall-clock number here).
     """
     registry = load_registry(plugins=False)
     path = TRANSCRIPTS / "phase2.txt"
     start = files.load(ROOT / "trees" / "pick_inspect_place.yaml", registry)
     timings: dict[bool, list[float]] = {True: [], False: []}
-    runs: dict[bool, list[float]] = {True: [], False: []}
+    first: dict[bool, list[float]] = {True: [], False: []}  # the first run's reply
+    runs: list[float] = []
+    checks: list[float] = []  # the check's simulated seconds
+    load = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as scratch:
         for round_ in range(rounds):
             for checked in (False, True):
@@ -106,17 +113,26 @@ def fresh_check_cost(rounds: int = 3, pause: float = 0.0) -> None:
                         time.sleep(pause)
                     started = time.perf_counter()
                     turn = manager.handle(line.text)
+                    if line.text == "run it":
+                        first[checked].append(time.perf_counter() - started)
                     if line.text == "try again":
                         timings[checked].append(time.perf_counter() - started)
-                        runs[checked].append(turn.run_reports[0].sim_seconds)
                         assert (turn.run_reports[0].fresh_outcome == "success") is checked
+                        if checked:
+                            runs.append(turn.run_reports[0].sim_seconds)
+                            checks.append(manager._from_start[manager.tree].sim_seconds)
                 manager.close()
     without, with_ = statistics.median(timings[False]), statistics.median(timings[True])
-    print(f"Fresh-scene check, phase 2's 'try again' {pause:.0f} s after the fix's reply "
-          f"({rounds} rounds; {statistics.median(runs[True]):.1f} s simulated):")
+    added = with_ - without
+    check = statistics.median(checks)
+    print(f"Fresh-scene check, phase 2's 'try again' {pause:.0f} s after the fix's reply ({rounds} rounds; visible run "
+          f"{statistics.median(runs):.1f} s simulated, check {check:.1f} s simulated; load {load:.1f} -> "
+          f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores):")
     print(f"  reply without the check {without * 1000:.0f} ms, with it {with_ * 1000:.0f} ms: "
-          f"adds {(with_ - without) * 1000:.0f} ms (median; target <= 500 ms)")
+          f"adds {added * 1000:.0f} ms (median; target <= 500 ms), {added / check:.3f} s per simulated second of the check")
     print(f"  each round, added: {', '.join(f'{(b - a) * 1000:.0f} ms' for a, b in zip(timings[False], timings[True]))}")
+    print(f"  the first run's reply without the check's worker {statistics.median(first[False]) * 1000:.0f} ms, "
+          f"with it starting beside {statistics.median(first[True]) * 1000:.0f} ms (median)")
 
 
 if __name__ == "__main__":

@@ -2,8 +2,10 @@
 
 The dialogue manager owns when to run and what state follows; this module
 owns how a run is watched (each action announced once as it starts, a stop
-asked for between ticks), the proof from a fresh scene (`FreshCheck`), and
-the words of an outcome, so all can be read and tested without a session.
+asked for between ticks), the worlds a session runs in and what is known
+of each tree from the scenario's start (`Scene`), the proof from a fresh
+scene (`FreshCheck`, its worker in `dialogue.fresh_worker`), and the words
+of an outcome, so all can be read and tested without a session.
 """
 
 from __future__ import annotations
@@ -17,7 +19,8 @@ from btuf.guided import addresses, all_steps, behaviours, plural
 from btuf.model import Kind, Tree, find_path
 from btuf.registry import SkillRegistry
 
-__all__ = ["narrated_runner", "outcome_reply", "fresh_reply", "step_to_teach_before", "FreshCheck", "SimWorlds", "with_fresh"]
+__all__ = ["narrated_runner", "outcome_reply", "fresh_reply", "step_to_teach_before", "FreshCheck", "Scene", "SimWorlds",
+           "with_fresh"]
 
 
 def narrated_runner(tree: Tree, registry: SkillRegistry, world: Any, narrate: Callable[[str], None],
@@ -191,6 +194,129 @@ class FreshCheck:
                 self._started().submit(job)
         except (BrokenExecutor, RuntimeError):  # closed meanwhile, or the worker is gone: nothing more to get ready
             pass
+
+
+KNOWN_TREES = 32  # trees whose outcome from the start is remembered: more than a session goes back and forth between
+
+
+class Scene:
+    """The worlds a session runs its tree in, and what is known of each tree from the scenario's start.
+
+    The visible world is opened by the first run and moved by every run
+    (`changed`) until it is reset. A run from the start is its own proof;
+    a run from a changed world is checked from the start beside it
+    (`FreshCheck`), unless that tree's outcome from the start is already
+    known: a simulated run from the start is deterministic (same scenario
+    and seed), so it is known once the tree ran or was checked there.
+    """
+
+    def __init__(self, registry: SkillRegistry, world_factory: Callable[[], Any] | None,
+                 fresh_world_factory: Callable[[], Any] | None = None, *, warm: bool = False) -> None:
+        self.registry = registry
+        self.factory = world_factory
+        self.world: Any = None  # the world the visible runs move (None until the first run)
+        self.changed = False  # a run has moved the world since it was built or reset
+        self.running: Runner | None = None
+        self._fresh = FreshCheck(fresh_world_factory, registry) if fresh_world_factory is not None else None
+        if self._fresh is not None and warm:
+            self._fresh.warm()  # its worker starts now, so it is ready before the first success can need it
+        self._from_start: dict[Tree, RunReport] = {}  # trees whose run from the start is known, and how it went
+        self._checking: tuple[Tree, Future] | None = None  # a check from the start going on in the background
+
+    def known(self, tree: Tree) -> RunReport | None:
+        """How `tree` runs from the scenario's start, when that is known."""
+        return self._from_start.get(tree)
+
+    def run(self, tree: Tree, narrate: Callable[[str], None], should_stop: Callable[[], bool],
+            observer: Any) -> tuple[RunReport, RunReport | None]:
+        """Run `tree` in the visible world; returns its report (with the fresh outcome of a success from a changed
+        world) and the run from the start it was checked against (None when there was none)."""
+        if self.world is None:
+            self.world, self.changed = self.factory(), False
+        from_start = not self.changed
+        known = self._from_start.get(tree) if self._fresh is not None else None
+        fresh = self._check(tree) if not from_start and known is None else None
+        runner = self.running = narrated_runner(tree, self.registry, self.world, narrate, should_stop,
+                                                on_tick=observer.run_ticked)
+        observer.run_started(runner)
+        try:
+            report = runner.run()
+        finally:
+            self.running = None
+        observer.run_ended(runner, report)
+        self.changed = self.changed or report.ticks > 0
+        checked = self._result(fresh, report) if fresh is not None else known if not from_start else None
+        self._checking = None
+        if report.outcome == "success" and not from_start:
+            with_fresh(report, checked)
+        if from_start and report.outcome in ("success", "failure") and self._fresh is not None:
+            self._know(tree, report)
+        elif fresh is not None and checked is not None and checked.outcome in ("success", "failure"):
+            self._know(tree, checked)
+        return report, checked
+
+    def check_ahead(self, tree: Tree) -> None:
+        """After a change in a changed world, start checking the new tree from the start while the person reads on."""
+        if self._fresh is not None and self.changed and tree not in self._from_start:
+            self._check(tree)
+
+    def prepare(self) -> None:
+        """A run failed and the robot asks for help: the fix's run will be from a changed world, so get its check ready."""
+        if self._fresh is not None:
+            self._fresh.prepare()
+
+    def reset(self) -> None:
+        """The visible world back as the scenario starts (a world that cannot reset itself is replaced)."""
+        if self.world is not None:
+            if hasattr(self.world, "reset"):
+                self.world.reset()
+            else:
+                if hasattr(self.world, "close"):
+                    self.world.close()
+                self.world = self.factory()
+        self.changed = False
+
+    def stop(self) -> None:
+        """Halt the visible run (from another thread), and the check from the start beside it."""
+        runner = self.running
+        if runner is not None:
+            runner.stop()
+        if self._fresh is not None:
+            self._fresh.stop()
+
+    def close(self) -> None:
+        if self._fresh is not None:
+            self._fresh.close()
+        if self.world is not None and hasattr(self.world, "close"):
+            self.world.close()
+        self.world = None
+
+    def _check(self, tree: Tree) -> Future | None:
+        """The check from the start of `tree`: the one already going since it was made, or a new one."""
+        if self._fresh is None:
+            return None
+        if self._checking is not None and self._checking[0] == tree:
+            return self._checking[1]
+        if self._checking is not None:
+            self._checking[1].cancel()  # a check of a tree that is no longer the one on screen
+        self._checking = (tree, self._fresh.start(tree))
+        return self._checking[1]
+
+    def _know(self, tree: Tree, report: RunReport) -> None:
+        self._from_start[tree] = report
+        while len(self._from_start) > KNOWN_TREES:
+            del self._from_start[next(iter(self._from_start))]  # the oldest
+
+    def _result(self, fresh: Future, report: RunReport) -> RunReport | None:
+        """The check from the start, when the visible run succeeded; else it is stopped and not waited for."""
+        if report.outcome != "success" or self._fresh is None:
+            if self._fresh is not None:
+                self._fresh.stop()
+            return None
+        try:
+            return fresh.result()
+        except Exception:  # a second world that cannot open (or a check cancelled) does not fail the visible run
+            return None
 
 
 def step_to_teach_before(tree: Tree, report: RunReport) -> str | None:

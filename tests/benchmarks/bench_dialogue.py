@@ -120,7 +120,7 @@ def fresh_check_cost(rounds: int = 3, pause: float = 0.0) -> None:
                         assert (turn.run_reports[0].fresh_outcome == "success") is checked
                         if checked:
                             runs.append(turn.run_reports[0].sim_seconds)
-                            checks.append(manager._from_start[manager.tree].sim_seconds)
+                            checks.append(manager.scene.known(manager.tree).sim_seconds)
                 manager.close()
     without, with_ = statistics.median(timings[False]), statistics.median(timings[True])
     added = with_ - without

@@ -95,7 +95,7 @@ def test_a_fix_that_only_worked_because_the_world_changed_is_caught_before_done(
     manager = manager_for(tmp_path, skills)
     manager.handle("remove step 1")  # free arm
     assert manager.handle("run it").reply.startswith("Step 1 failed. I could not reach the object")
-    manager._world.arm_free = True  # as if the caregiver had freed it by hand, or an earlier run had
+    manager.world.arm_free = True  # as if the caregiver had freed it by hand, or an earlier run had
     manager.handle("remove the obstacle first")  # a wrong fix: it needs the arm free
     turn = manager.handle("try again")
     report = turn.run_reports[0]

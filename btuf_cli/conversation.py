@@ -23,7 +23,6 @@ from .common import (EXIT_OK, add_asr_options, add_store_option, add_world_optio
 from .live import Watch, add_view_options
 
 
-
 def _setup_line_editing(history_file: Path) -> None:
     try:
         import readline
@@ -48,9 +47,60 @@ def _setup_line_editing(history_file: Path) -> None:
 MAX_LINE_BYTES = 64 * 1024  # far past the parser's cap; a longer line is cut here, and refused there
 
 
-def _terminal_lines():
+PROMPT = "you> "
+LEAVE_WORDS = frozenset({"quit", "exit", "bye", "goodbye", "good bye", "leave", "quit please", "bye bye"})
+
+
+def _leaves(line: str) -> bool:
+    """'quit', 'Quit.', 'goodbye!': the person leaves (said before the dialogue, which would not understand it)."""
+    return " ".join(line.lower().replace(".", " ").replace("!", " ").split()) in LEAVE_WORDS
+
+
+class Prompt:
+    """When `you>` is shown: after the robot's reply to the last line, never before it.
+
+    The reader waits for `ready` before prompting. A run lets the person type
+    at once, with no prompt among the narrated steps (so "stop" can be said
+    while the arm moves); the prompt then comes after the run's reply.
+    """
+
+    def __init__(self) -> None:
+        self.ready = threading.Event()
+        self.waiting = False  # the reader is waiting for a typed line
+        self.during_run = False  # ... and was let in by a run, with no prompt shown
+        self._lock = threading.Lock()
+
+    def typed(self) -> str:
+        self.ready.wait()
+        with self._lock:
+            self.ready.clear()
+            self.waiting = True
+            shown = "" if self.during_run else PROMPT
+        try:
+            return input(shown)
+        finally:
+            self.waiting = False
+
+    def running(self) -> None:
+        """A run is going: the person may type ("stop") now."""
+        with self._lock:
+            if not self.waiting:
+                self.during_run = True
+                self.ready.set()
+
+    def replied(self) -> None:
+        """The reply to a line is all out: prompt for the next one (printed here when a run let the reader in)."""
+        with self._lock:
+            if self.waiting and self.during_run:
+                print(PROMPT, end="", flush=True)
+            elif not self.waiting:
+                self.ready.set()
+            self.during_run = False
+
+
+def _terminal_lines(prompt: Prompt):
     """Lines typed at a terminal, with line editing (readline reads the terminal itself)."""
-    return lambda: input("you> ")
+    return prompt.typed
 
 
 def _piped_lines():
@@ -150,9 +200,15 @@ def _converse(args: argparse.Namespace, voice: bool) -> int:
 
     skills = registry()
     watch = Watch.from_args(args, skills, videos=None if args.no_video else session / "pictures")
+    prompt = Prompt()
+    narrating = watch.narrating(say)
+
+    def narrate(line: str) -> None:
+        narrating(line)
+        prompt.running()
     try:
         manager = open_session(SessionOptions(session, scenario=args.scenario, seed=args.seed, store=trees, gui=args.gui,
-                                              registry=skills, narrate=watch.narrating(say), observer=watch.observer,
+                                              registry=skills, narrate=narrate, observer=watch.observer,
                                               read_only=args.read_only, force=args.force))
     except JournalDamaged as error:
         where = "".join(f" --{o} {getattr(args, o)}" for o in ("store", "sessions") if getattr(args, o, None))
@@ -167,7 +223,7 @@ def _converse(args: argparse.Namespace, voice: bool) -> int:
 
     push_to_talk = None  # the microphone's key, once it listens
 
-    next_line = _terminal_lines() if sys.stdin.isatty() else _piped_lines()
+    next_line = _terminal_lines(prompt) if sys.stdin.isatty() else _piped_lines()
 
     def read_lines() -> None:
         while True:
@@ -179,6 +235,7 @@ def _converse(args: argparse.Namespace, voice: bool) -> int:
             if push_to_talk is not None and not line.strip():  # Enter alone starts and ends speaking
                 print("  (listening: press Enter when you have finished)" if push_to_talk.toggle()
                       else "  (got it)", flush=True)
+                prompt.ready.set()  # no reply comes for the key itself
                 continue
             feed.put(line)
 
@@ -209,21 +266,21 @@ def _converse(args: argparse.Namespace, voice: bool) -> int:
             raise KeyboardInterrupt
 
     signal.signal(signal.SIGINT, interrupt)
+    prompt.replied()
     try:
         while True:
             try:
                 line = feed.get()
             except KeyboardInterrupt:
-                break
-            if line is None or (isinstance(line, str) and line.strip().lower() in ("quit", "exit", "bye")):
+                print(flush=True)  # off the prompt's line
+                line = None
+            if line is None or (isinstance(line, str) and _leaves(line)):
                 say("Goodbye.")
                 break
-            if not isinstance(line, str):  # something the microphone heard
-                turn = manager.handle_heard(line)
-            elif not line.strip():
+            if isinstance(line, str) and not line.strip():
+                prompt.replied()
                 continue
-            else:
-                turn = manager.handle(line)
+            turn = manager.handle(line) if isinstance(line, str) else manager.handle_heard(line)  # typed, or heard
             for reply in turn.replies:
                 say(reply)
             while feed.stops:
@@ -233,6 +290,7 @@ def _converse(args: argparse.Namespace, voice: bool) -> int:
                 print(turn.tree_text)
             if turn.picture:
                 print(f"  (picture: {turn.picture})")
+            prompt.replied()
     finally:
         watch.close()
         manager.close()

@@ -12,9 +12,10 @@ from dataclasses import dataclass, field
 
 from btuf import (
     AddAction, AddAlternative, AddChain, AddCondition, After, Alternative, Applied, Before, Condition, Index, Last, Move,
-    Named, NodeRef, Remove, Step, TreeStore, apply,
+    EditError, Named, NodeRef, Remove, Step, TreeStore, apply,
 )
 from btuf.edits import Edit
+from btuf.guided import behaviour, behaviours, goal_conditions
 from btuf.model import Kind, Tree
 from btuf.registry import SkillRegistry
 from btuf.targets import Position, Target
@@ -95,9 +96,26 @@ def edit_for(intent: said.Intent, phrase: Phrase) -> Edit:
     raise LanguageError(f"I cannot do '{intent.name}' as an edit.")
 
 
+def _goal_already(tree: Tree, intent: said.Intent) -> bool:
+    """`intent` adds a goal condition the task already has (the core would refuse it)."""
+    if not isinstance(intent, said.AddCondition) or not behaviours(tree):
+        return False
+    return any(c.skill == intent.condition for c in goal_conditions(behaviour(tree, 0)))
+
+
 def apply_edits(tree: Tree, intents: list[said.Intent], phrase: Phrase) -> Applied:
-    """The edits of one phrase applied in order: the new tree and what each did, or the first error raised."""
+    """The edits of one phrase applied in order: the new tree and what each did, or the first error raised.
+
+    A goal the task already has is left as it is and said so; a phrase that then changes nothing is refused
+    with "Nothing changed" (the core's "The task is already done when ..." read as if the task were done)."""
     messages: list[str] = []
+    already = [i.condition for i in intents if _goal_already(tree, i)]
+    intents = [i for i in intents if not _goal_already(tree, i)]
+    goal = " and ".join(f"'{phrase.registry.name(c)}'" for c in already)
+    if already and not intents:
+        raise EditError(f"Nothing changed: the task's goal is already {goal}.")
+    if already:
+        messages.append(f"The task's goal is already {goal}, so that is left as it was.")
     for intent in intents:
         before = {n.id for n in tree.nodes()}
         result = apply(tree, edit_for(intent, phrase), phrase.registry)

@@ -331,17 +331,19 @@ class DialogueManager(Asking, TreeFiles):
     # -- showing -----------------------------------------------------------------------------
 
     def _show(self, turn: Turn, statuses: dict[str, str] | None = None, say: bool = False, run: bool = False) -> None:
+        # Shown under the name it was saved or loaded as ("save as X" names what is on screen X).
+        shown = self.tree.renamed(self.saved_as) if self.saved_as and self.saved_as != self.tree.name else self.tree
         if not run:  # a run's statuses reach the observer through run_ended
-            self.observer.tree_changed(self.tree)
+            self.observer.tree_changed(shown)
             if turn.changed:
                 self.scene.check_ahead(self.tree)  # before drawing: the check gets the picture's time too
-        turn.tree_text = text_tree(self.tree, self.registry, statuses)
+        turn.tree_text = text_tree(shown, self.registry, statuses)
         if self.pictures:
             self._picture_count += 1
             stem = f"{self._picture_count:03d}-{'run' if run else 'tree'}"
             where = (self.session.picture_path(stem) if self.session is not None
                      else self.session_dir / "pictures" / f"{stem}.png")
-            draw(turn, self.tree, self.registry, where, statuses)
+            draw(turn, shown, self.registry, where, statuses)
         if say:
             turn.replies.append(tree_summary(self.tree, self.saved_as or self.tree.name))
 

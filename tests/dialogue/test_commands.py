@@ -45,3 +45,15 @@ def test_the_second_of_two_actions_goes_after_the_first_just_added(registry, phr
 def test_an_intent_that_is_not_an_edit_is_refused_in_words(phrase):
     with pytest.raises(LanguageError, match="as an edit"):
         edit_for(said.Undo(), phrase)
+
+
+def test_a_goal_the_task_already_has_changes_nothing_and_says_so(registry, phrase):
+    from btuf import EditError
+
+    tree = phase1_tree(registry)  # done when the object is placed
+    with pytest.raises(EditError, match=r"^Nothing changed: the task's goal is already 'object placed'\.$"):
+        apply_edits(tree, [said.AddCondition("ObjectPlacedOnTable")], phrase)
+    result = apply_edits(tree, [said.AddCondition("ObjectPlacedOnTable"), said.AddAction(REACH)], phrase)
+    assert result.messages[0] == "The task's goal is already 'object placed', so that is left as it was."
+    assert not any("already done" in m for m in result.messages)
+    assert [n.skill for n in result.tree.nodes() if n.skill == "ObjectPlacedOnTable"] == ["ObjectPlacedOnTable"]

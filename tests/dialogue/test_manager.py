@@ -220,3 +220,16 @@ def test_fuzz_lines_always_get_a_reply_and_change_nothing_unless_understood(tmp_
         if manager.tree != before:
             # only a command that was understood (or a "yes" to a question) changes the tree
             assert parsed.understood
+
+
+def test_after_save_as_the_tree_is_shown_under_its_saved_name(tmp_path, registry):
+    # Issue 14's chat polish: after "save as X" the tree's header still said "new task".
+    manager = DialogueManager(registry, tmp_path / "session", store=TreeStore(tmp_path / "store"), pictures=False)
+    manager.handle("add free arm")
+    assert manager.handle("show the tree").tree_text.splitlines()[0].startswith("? new task")
+    assert manager.handle("save as cup check").reply.startswith("Saved as 'cup check'")
+    turn = manager.handle("show the tree")
+    assert turn.tree_text.splitlines()[0].startswith("? cup check")
+    assert turn.replies[-1] == "This is 'cup check': 1 step, 7 nodes."
+    assert manager.handle("add reach object").tree_text.splitlines()[0].startswith("? cup check")
+    assert TreeStore(tmp_path / "store").load("cup check", registry).name == "cup check"

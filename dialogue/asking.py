@@ -2,7 +2,8 @@
 
 A part of `DialogueManager` (a mixin: the manager's state is its own): a
 reading outside the grammar is read back and done only on "yes"; a near
-miss is asked about ("Did you mean ...?"); two meanings are put to the
+miss is asked about ("Did you mean ...?"), and so is a spoken input heard
+without confidence ("Did you say ...?"); two meanings are put to the
 person; anything else is refused with suggestions of what could be said.
 """
 
@@ -17,6 +18,23 @@ __all__ = ["Asking"]
 
 class Asking:
     """Read-backs, questions and suggestions, for `DialogueManager`."""
+
+    def handle_heard(self, heard) -> Turn:
+        """One spoken input (a `listening.Heard`): act, confirm or ask again, as its decision says."""
+        if heard.decision == "apply":
+            return self._input(Turn(heard.text, heard=heard.heard))
+        self.turns += 1
+        turn = Turn(heard.heard or "(nothing heard)")
+        turn.heard = heard.heard
+        self.observer.heard(turn.said)
+        self._close_question()  # a new question, or none: what was asked before is dropped
+        if heard.decision == "confirm":
+            text = heard.text
+            self._ask(f"Did you say '{text}'?", lambda t: self._act_on_text(text, t, Said(text, heard.heard)), turn)
+        else:
+            turn.replies.append("Sorry, I did not catch that. Could you say it again?")
+        self.observer.replied(turn.replies)
+        return turn
 
     def _not_understood(self, parsed: Understood, turn: Turn, said: str = "") -> None:
         words = Said(turn.said, turn.heard)

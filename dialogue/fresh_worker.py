@@ -11,6 +11,7 @@ on the other core; any other world (the tests' scripted ones) on a thread
 
 from __future__ import annotations
 
+import atexit
 import itertools
 import os
 import pickle
@@ -103,6 +104,7 @@ class ThreadWorker:
         self._halt = _Halt()
         self._pool = ThreadPoolExecutor(1, thread_name_prefix="btuf-fresh", initializer=begin,
                                         initargs=(factory, registry, self._halt))
+        self.numbers = itertools.count(1)  # of the checks, for `halt`
 
     def submit(self, job: str, *args: Any) -> Future:
         return self._pool.submit(JOBS[job], *args)
@@ -113,11 +115,62 @@ class ThreadWorker:
     def shutdown(self) -> None:
         self._pool.shutdown(wait=True)
 
+    def release(self) -> None:
+        """Done with: its world is closed with it."""
+        try:
+            self._pool.submit(close_world)
+        except RuntimeError:  # already shut down
+            pass
+        self.shutdown()
+
 
 class ProcessWorker:
-    """The jobs in a Python process of their own; its output and errors never reach the person's terminal."""
+    """The jobs in a Python process of their own; its output and errors never reach the person's terminal.
+
+    Starting one (a Python importing PyBullet and the skills) takes longer
+    than a check, so a session done with it gives it back (`release`) and
+    the next session on the same scenario and seed in this process takes it
+    (`take`), its world already built: replays, the demo and the tests run
+    many sessions one after another.
+    """
+
+    _idle: dict[Any, list["ProcessWorker"]] = {}
+    _idle_lock = threading.Lock()
+    KEEP_IDLE = 2  # workers kept for later sessions, at most (each holds a PyBullet world)
+
+    @classmethod
+    def take(cls, factory: Callable[[], Any]) -> "ProcessWorker":
+        with cls._idle_lock:
+            idle = cls._idle.get(factory, [])
+            while idle:
+                worker = idle.pop()
+                if not worker._broken and worker._process.poll() is None:
+                    return worker
+                worker.shutdown()
+        return cls(factory)
+
+    def release(self) -> None:
+        """Kept for the next session on the same world, unless enough are kept (then it ends)."""
+        with ProcessWorker._idle_lock:
+            idle = [w for workers in ProcessWorker._idle.values() for w in workers]
+            if not self._broken and self._process.poll() is None and len(idle) < self.KEEP_IDLE:
+                if not ProcessWorker._idle:
+                    atexit.register(ProcessWorker._end_idle)
+                ProcessWorker._idle.setdefault(self._factory, []).append(self)
+                return
+        self.shutdown()
+
+    @classmethod
+    def _end_idle(cls) -> None:
+        with cls._idle_lock:
+            workers = [w for idle in cls._idle.values() for w in idle]
+            cls._idle.clear()
+        for worker in workers:
+            worker.shutdown()
 
     def __init__(self, factory: Callable[[], Any]) -> None:
+        self._factory = factory
+        self.numbers = itertools.count(1)  # of the checks, for `halt`: shared by the sessions that use this worker
         boot = f"import sys; sys.path[:0] = {sys.path!r}; from dialogue.fresh_worker import serve; serve()"
         self._process = subprocess.Popen([sys.executable, "-c", boot], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                          stderr=subprocess.DEVNULL, start_new_session=True)  # Ctrl-C is the chat's

@@ -52,12 +52,12 @@ from .language.reading import Reader, Situation
 from .language.understanding import Understanding
 from .asking import Asking
 from .observer import SessionObserver
-from .replies import ANSWERS, HELP, draw, export_reply, history_replies, skills_reply, tree_summary
+from .replies import ANSWERS, draw, export_reply, history_replies, skills_reply, tree_summary
 from .runs import Scene, outcome_reply, step_to_teach_before
 from .tree_files import TreeFiles
 from .turns import Failure, Question, Said, State, Turn
 
-__all__ = ["DialogueManager", "Turn", "State", "HELP"]
+__all__ = ["DialogueManager", "Turn", "State"]
 
 
 class DialogueManager(Asking, TreeFiles):
@@ -148,23 +148,6 @@ class DialogueManager(Asking, TreeFiles):
         if turn.changed:
             self.ac += 1
             self.scene.check_ahead(self.tree)
-        self.observer.replied(turn.replies)
-        return turn
-
-    def handle_heard(self, heard) -> Turn:
-        """One spoken input (a `listening.Heard`): act, confirm or ask again, as its decision says."""
-        if heard.decision == "apply":
-            return self._input(Turn(heard.text, heard=heard.heard))
-        self.turns += 1
-        turn = Turn(heard.heard or "(nothing heard)")
-        turn.heard = heard.heard
-        self.observer.heard(turn.said)
-        self._close_question()  # a new question, or none: what was asked before is dropped
-        if heard.decision == "confirm":
-            text = heard.text
-            self._ask(f"Did you say '{text}'?", lambda t: self._act_on_text(text, t, Said(text, heard.heard)), turn)
-        else:
-            turn.replies.append("Sorry, I did not catch that. Could you say it again?")
         self.observer.replied(turn.replies)
         return turn
 

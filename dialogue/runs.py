@@ -123,14 +123,14 @@ class FreshCheck:
         self._factory = world_factory
         self._registry = registry
         self._worker: Any = None  # started by the first use
-        self._count = 0  # checks started
+        self._last = 0  # the number of the last check this session started (its worker numbers them)
         self._closed = False
 
     def _started(self) -> Any:
         if self._worker is None:
             from . import fresh_worker
 
-            self._worker = (fresh_worker.ProcessWorker(self._factory) if isinstance(self._factory, SimWorlds)
+            self._worker = (fresh_worker.ProcessWorker.take(self._factory) if isinstance(self._factory, SimWorlds)
                             else fresh_worker.ThreadWorker(self._factory, self._registry))
         return self._worker
 
@@ -151,10 +151,10 @@ class FreshCheck:
 
         Cancelling the future stops that check between two ticks (or before it starts).
         """
-        self._count += 1
-        number = self._count
         try:
-            future = self._started().submit("check", tree, number)
+            worker = self._started()
+            number = self._last = next(worker.numbers)
+            future = worker.submit("check", tree, number)
         except (BrokenExecutor, RuntimeError) as error:  # a worker that died (or a closed check): no proof, said as such
             future = Future()
             future.set_exception(error)
@@ -172,21 +172,17 @@ class FreshCheck:
     def stop(self) -> None:
         """Stop every check that has not finished."""
         if self._worker is not None:
-            self._worker.halt(self._count)
+            self._worker.halt(self._last)
 
     def close(self) -> None:
-        """Stop any check, then close the second world (waits for the worker)."""
+        """Stop any check, and give the worker up (a worker process may be kept for the next session)."""
         if self._closed:
             return
         self._closed = True
         if self._worker is None:
             return
         self.stop()
-        try:
-            self._worker.submit("close_world")
-        except (BrokenExecutor, RuntimeError):  # a worker that died: nothing to close
-            pass
-        self._worker.shutdown()
+        self._worker.release()
 
     def _later(self, job: str) -> None:
         try:

@@ -60,3 +60,19 @@ def test_a_worker_that_died_gives_no_proof_and_no_traceback(registry):
             future.result(timeout=60)
     finally:
         check.close()  # and closing it does not raise either
+
+
+def test_a_later_session_takes_the_worker_process_of_an_earlier_one(registry):
+    tree = files.load(ROOT / "trees" / "pick_inspect_place_obstacle.yaml", registry)
+    first = FreshCheck(SimWorlds("obstacle", 0), registry)
+    first.start(tree).result(timeout=120)
+    first.stop()  # stops nothing of a later session's
+    first.close()
+    second = FreshCheck(SimWorlds("obstacle", 0), registry)
+    try:
+        report = second.start(tree).result(timeout=120)
+        assert second._worker is first._worker  # started once, and its world built once
+        here = _here(tree, registry, "obstacle")
+        assert (report.outcome, report.ticks, report.collisions) == (here.outcome, here.ticks, here.collisions)
+    finally:
+        second.close()

@@ -4,7 +4,8 @@ PyBullet keeps Python's interpreter lock while it steps, so a check on a
 thread only takes turns with the visible run and adds its whole time to the
 reply. The simulated arm (`runs.SimWorlds`) is therefore checked in a
 worker process of its own (`ProcessWorker`: a plain Python started with
-this module's `serve`, jobs and replies pickled over two pipes), which runs
+this module's `serve`, jobs and replies as JSON lines over two pipes: no
+pickle, so nothing but a tree, a scenario and a report crosses), which runs
 on the other core; any other world (the tests' scripted ones) on a thread
 (`ThreadWorker`). Both run the same jobs below, one at a time, in order.
 """
@@ -14,16 +15,18 @@ from __future__ import annotations
 import atexit
 import itertools
 import os
-import pickle
+import json
 import queue
 import signal
 import subprocess
 import sys
 import threading
+from dataclasses import asdict
 from concurrent.futures import BrokenExecutor, Future, ThreadPoolExecutor
 from typing import Any, Callable
 
 from btuf import RunReport, Runner
+from btuf.files import tree_from_dict, tree_to_dict
 from btuf.model import Tree
 from btuf.registry import SkillRegistry
 
@@ -178,7 +181,7 @@ class ProcessWorker:
         self._waiting: dict[int, Future] = {}
         self._ids = itertools.count(1)
         self._broken = False
-        self._send(("begin", factory))
+        self._send(["begin", asdict(factory)])  # a runs.SimWorlds: its scenario, seed and window
         self._reader = threading.Thread(target=self._read, daemon=True, name="btuf-fresh-replies")
         self._reader.start()
 
@@ -189,13 +192,13 @@ class ProcessWorker:
                 raise BrokenExecutor("the check's worker process has stopped")
             number = next(self._ids)
             self._waiting[number] = future
-            self._send(("job", number, job, args))
+            self._send(["job", number, job, _encode(job, args)])
         return future
 
     def halt(self, number: int) -> None:
         with self._lock:
             if not self._broken:
-                self._send(("halt", number))
+                self._send(["halt", number])
 
     def shutdown(self) -> None:
         with self._lock:
@@ -211,9 +214,9 @@ class ProcessWorker:
             self._process.wait()
         self._reader.join()
 
-    def _send(self, message: tuple) -> None:
+    def _send(self, message: list) -> None:
         try:
-            pickle.dump(message, self._process.stdin)
+            self._process.stdin.write(json.dumps(message).encode() + b"\n")
             self._process.stdin.flush()
         except (OSError, ValueError):  # the worker has gone: its jobs fail, said as no proof
             self._broken = True
@@ -221,13 +224,13 @@ class ProcessWorker:
     def _read(self) -> None:
         while True:
             try:
-                number, ok, value = pickle.load(self._process.stdout)
+                number, job, ok, value = json.loads(self._process.stdout.readline())
             except Exception:  # the worker ended (or died): whatever still waits fails
                 break
             with self._lock:
                 future = self._waiting.pop(number, None)
             if future is not None and future.set_running_or_notify_cancel():
-                future.set_result(value) if ok else future.set_exception(value)
+                future.set_result(_decode(job, value)) if ok else future.set_exception(RuntimeError(value))
         with self._lock:
             self._broken = True
             waiting, self._waiting = list(self._waiting.values()), {}
@@ -249,7 +252,7 @@ def serve() -> None:
     def read() -> None:  # a halt is read while a check runs; jobs wait their turn
         while True:
             try:
-                message = pickle.load(inbox)
+                message = json.loads(inbox.readline())
             except Exception:
                 jobs.put(None)
                 return
@@ -261,17 +264,33 @@ def serve() -> None:
     threading.Thread(target=read, daemon=True).start()
     while (message := jobs.get()) is not None:
         if message[0] == "begin":
-            begin(message[1], None, halt)
+            from dialogue.runs import SimWorlds
+
+            begin(SimWorlds(**message[1]), None, halt)
             continue
         _, number, job, args = message
         try:
-            reply = (number, True, JOBS[job](*args))
+            reply = [number, job, True, _result(job, JOBS[job](*_decoded(job, args)))]
         except Exception as error:  # sent back as the check's error: the conversation says it has no proof
-            reply = (number, False, error)
-        try:
-            data = pickle.dumps(reply)
-        except Exception:
-            data = pickle.dumps((number, False, RuntimeError(str(reply[2]))))
-        replies.write(data)
+            reply = [number, job, False, str(error) or type(error).__name__]
+        replies.write(json.dumps(reply).encode() + b"\n")
         replies.flush()
     close_world()
+
+
+# -- what crosses the pipes: JSON of trees and reports, nothing else ----------------------------
+
+def _encode(job: str, args: tuple) -> list:
+    return [tree_to_dict(args[0]), args[1]] if job == "check" else list(args)
+
+
+def _decoded(job: str, args: list) -> list:
+    return [tree_from_dict(args[0], _here.state.registry), args[1]] if job == "check" else args
+
+
+def _result(job: str, value: Any) -> Any:
+    return asdict(value) if job == "check" else None  # not to_json: its rounding would change the report
+
+
+def _decode(job: str, value: Any) -> Any:
+    return RunReport(**value) if job == "check" else value

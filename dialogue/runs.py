@@ -91,8 +91,8 @@ def with_fresh(report: RunReport, fresh: RunReport | None) -> RunReport:
 class SimWorlds:
     """Opens the simulated arm's world for a scenario and seed (PyBullet is loaded only when it is called).
 
-    A value, not a closure, so that it pickles: `FreshCheck` sends it to the
-    process that owns the second world."""
+    A value, not a closure, so that it crosses as JSON: `FreshCheck` sends it
+    to the process that owns the second world."""
 
     scenario: str = "base"
     seed: int = 0

@@ -3,12 +3,17 @@
 `LiveView` serves the page (`view.LiveServer`) and pushes into its state
 what the session tells it (`dialogue.observer`): each turn, the tree after
 every edit, each node's status tick by tick, the last failure, and camera
-frames of the arm. Frames are rendered in the run loop's own thread
-(PyBullet is not thread-safe), at most `fps` a second of wall time, and once
-more when the scene settles after a run. With `paced`, each tick waits until
-the wall clock has caught up with the simulated one, so the arm moves in
-real time on the page. `RunVideo` keeps frames at `fps` a second of
-*simulated* time and writes them as one animated PNG.
+frames of the arm. Frames are rendered by a child process
+(`skills.camera.CameraProcess`): the run loop only hands it the scene's
+pose, so the camera never slows the simulation to its own frame rate, with
+`--fast` as when paced. During a run a frame is asked for at most `fps`
+times a second of wall time, and only while a page is open; one is always
+shown at a run's start and end and after a scene change. If the child
+cannot run, frames are rendered here in the run loop, less often with
+`--fast`. With `paced`, each tick waits until the wall clock has caught up
+with the simulated one, so the arm moves in real time on the page.
+`RunVideo` keeps frames at `fps` a second of *simulated* time and writes
+them as one animated PNG.
 
 This module is where the command line meets the view: the dialogue never
 imports `view`, and `view` never imports the skills.
@@ -32,7 +37,7 @@ __all__ = ["SceneCamera", "LiveView", "RunVideo", "Watch", "VIEW_FPS", "VIDEO_FP
            "announce_view", "wait_for_enter"]
 
 VIEW_FPS = 6.0  # camera frames a second of wall time on the page (the issue asks at least 5)
-FAST_VIEW_FPS = 2.0  # with --fast: the motion is too quick to follow, and a frame costs ~100 ms of CPU
+FAST_VIEW_FPS = 2.0  # with --fast and no camera process: each frame (~20 ms of CPU) then stops the run loop
 VIDEO_FPS = 5.0  # frames a second of simulated time in a run's video
 
 
@@ -67,31 +72,61 @@ class SceneCamera:
 
 
 class LiveView(SessionObserver):
-    """The page of one session, served on 127.0.0.1 from `start()` until `close()`."""
+    """The page of one session, served on 127.0.0.1 from `start()` until `close()`.
+
+    `render_apart=False` renders frames in the run loop's thread instead of a child process.
+    """
 
     def __init__(self, registry: SkillRegistry, *, paced: bool = True, fps: float | None = None,
-                 camera: SceneCamera | None = None, title: str = "BTUF", port: int = 0) -> None:
+                 camera: SceneCamera | None = None, title: str = "BTUF", port: int = 0, render_apart: bool = True) -> None:
         from view import LiveServer, LiveState
 
         self.state = LiveState(registry, title=title)
         self.server = LiveServer(self.state, port=port)
         self.paced = paced
-        self.fps = fps or (VIEW_FPS if paced else FAST_VIEW_FPS)
+        self._fps = fps
         self.camera = camera or SceneCamera()
-        self.frames = 0  # camera frames sent to the page
-        self._last_frame = 0.0
+        self.render_apart = render_apart
+        self.renderer = None  # the camera's child process, from start()
+        self.frames = 0  # camera frames that reached the page
+        self.frame_cpu_seconds = 0.0  # this process's CPU time spent on frames (pose, or render and encode)
+        self._next_frame = 0.0
         self._clock: tuple[float, float] | None = None  # (wall, simulated) seconds when the run started
 
     @property
     def url(self) -> str:
         return self.server.url
 
+    @property
+    def fps(self) -> float:
+        """Frames asked for a second of wall time during a run."""
+        if self._fps:
+            return self._fps
+        return VIEW_FPS if self.paced or self.rendering_apart else FAST_VIEW_FPS
+
+    @property
+    def rendering_apart(self) -> bool:
+        return self.renderer is not None and self.renderer.alive
+
     def start(self) -> "LiveView":
         self.server.start()
+        if self.render_apart and self.renderer is None:
+            try:
+                from skills.camera import CameraProcess
+
+                self.renderer = CameraProcess(self._arrived, "view.png:encode_png", self.camera.width, self.camera.height)
+            except (ImportError, OSError):  # no PyBullet, or no process to be had: render here
+                self.renderer = None
         return self
+
+    def settle(self, timeout: float = 10.0) -> bool:
+        """Wait until every frame asked for is on the page (tests, benchmarks); False on timeout."""
+        return self.renderer.settle(timeout) if self.rendering_apart else True
 
     def close(self) -> None:
         """Stop serving: open pages see the stream end and retry on their own."""
+        if self.renderer is not None:
+            self.renderer.close()
         self.server.stop()
 
     # -- what the session tells it ---------------------------------------------------
@@ -114,7 +149,8 @@ class LiveView(SessionObserver):
         self.state.show_tree(runner.tree)
         self.state.clear_failure()
         self._clock = (time.perf_counter(), getattr(runner.world, "sim_seconds", 0.0))
-        self._send_frame(runner.world)
+        self._send_frame(runner.world, must=True)
+        self._next_frame = time.perf_counter() + 1.0 / self.fps
 
     def run_ticked(self, runner: Runner) -> None:
         self.state.show_statuses(runner.statuses)
@@ -123,8 +159,10 @@ class LiveView(SessionObserver):
             ahead = (getattr(runner.world, "sim_seconds", 0.0) - sim0) - (time.perf_counter() - wall0)
             if ahead > 0:
                 time.sleep(min(ahead, 1.0))
-        if self.camera.has_frame(runner.world) or time.perf_counter() - self._last_frame >= 1.0 / self.fps:
-            self._send_frame(runner.world)
+        now = time.perf_counter()
+        # By the wall clock, from when the frame was asked for (not when it came): a steady rate.
+        if now >= self._next_frame and self.server.watchers and self._send_frame(runner.world):
+            self._next_frame = max(self._next_frame + 1.0 / self.fps, now)
 
     def run_ended(self, runner: Runner, report: RunReport) -> None:
         self.state.show_statuses(report.statuses, report.outcome)
@@ -133,24 +171,38 @@ class LiveView(SessionObserver):
             self.state.show_failure(names.get(report.failed_node or ""), report.failed_node or "the task",
                                     report.reason or "")
         self._clock = None
-        self._send_frame(runner.world)  # the scene as the run left it
+        self._send_frame(runner.world, must=True)  # the scene as the run left it
 
     def scene_changed(self, world: Any) -> None:
-        self._send_frame(world)
+        self._send_frame(world, must=True)
 
     def show_world(self, world: Any) -> None:
         """A frame of the scene now (at the start of a session, say)."""
-        self._send_frame(world)
+        self._send_frame(world, must=True)
 
-    def _send_frame(self, world: Any) -> None:
-        image = self.camera.frame(world)
-        if image is None:
-            return
-        from view import encode_png
+    def _send_frame(self, world: Any, must: bool = False) -> bool:
+        """Ask for a frame of the scene now; False when none will come of it (the child is busy, or no camera)."""
+        if not hasattr(world, "client"):
+            return False
+        started = time.process_time()
+        try:
+            if self.rendering_apart:
+                from skills.camera import scene_pose
 
-        self.state.show_frame(encode_png(image))
+                return self.renderer.offer(scene_pose(world), must)
+            image = self.camera.frame(world)
+            if image is None:
+                return False
+            from view import encode_png
+
+            self._arrived(encode_png(image))
+            return True
+        finally:
+            self.frame_cpu_seconds += time.process_time() - started
+
+    def _arrived(self, png: bytes) -> None:
+        self.state.show_frame(png)
         self.frames += 1
-        self._last_frame = time.perf_counter()
 
 
 class RunVideo(SessionObserver):

@@ -6,14 +6,15 @@ sends the whole state whenever it changes (a state is a few kilobytes, so
 sending it whole keeps every tab and every reconnect simply right). The
 browser's own SSE retry reconnects a page left open while BTUF restarts.
 Nothing is served from disk by a path the browser gives: the page's three
-files are read once from the package, by name.
+files are read once from the package, by name. The state is encoded to JSON
+once per version, whatever the number of tabs.
 """
 
 from __future__ import annotations
 
 import hmac
-import json
 import secrets
+import socket
 import threading
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
@@ -52,7 +53,7 @@ class _Handler(BaseHTTPRequestHandler):
             body, kind = live.files[route]
             return self._send(200, kind, body)
         if route == "state":
-            return self._send(200, "application/json", json.dumps(live.state.snapshot().data).encode())
+            return self._send(200, "application/json", live.state.encoded()[1])
         if route == "camera.png":
             frame = live.state.frame()
             return self._send(200, "image/png", frame) if frame else self._plain(404, "no camera view yet")
@@ -79,6 +80,8 @@ class _Handler(BaseHTTPRequestHandler):
 
     def _events(self) -> None:
         live = self.server.live
+        # Each event is one small write: without this, Nagle's algorithm may hold it back for the last one's ACK.
+        self.connection.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         self.send_response(200)
         self.send_header("Content-Type", "text/event-stream")
         self.send_header("Cache-Control", "no-store")
@@ -86,13 +89,14 @@ class _Handler(BaseHTTPRequestHandler):
         self.end_headers()
         self.close_connection = True
         seen = -1
+        live.watching(+1)
         try:
             self.wfile.write(b"retry: 1000\n\n")
             while not live.stopping.is_set():
                 if live.state.version > seen:
-                    snapshot = live.state.snapshot()
-                    seen = snapshot.version
-                    self.wfile.write(b"event: state\ndata: " + json.dumps(snapshot.data).encode() + b"\n\n")
+                    # Only the newest state, however many changes came meanwhile: a slow tab skips, never queues.
+                    seen, body = live.state.encoded()
+                    self.wfile.write(b"event: state\ndata: " + body + b"\n\n")
                     self.wfile.flush()
                 if live.state.closed:
                     break
@@ -101,6 +105,8 @@ class _Handler(BaseHTTPRequestHandler):
                     self.wfile.flush()
         except (BrokenPipeError, ConnectionResetError):
             pass  # the tab was closed
+        finally:
+            live.watching(-1)
 
 
 class _Server(ThreadingHTTPServer):
@@ -117,9 +123,20 @@ class LiveServer:
         self.token = secrets.token_urlsafe(18)
         self.files = _page_files()
         self.stopping = threading.Event()
+        self._watchers = 0
+        self._watchers_lock = threading.Lock()
         self._server = _Server(("127.0.0.1", port), _Handler)
         self._server.live = self
         self._thread = threading.Thread(target=self._server.serve_forever, name="btuf-view", daemon=True)
+
+    @property
+    def watchers(self) -> int:
+        """How many pages hold the event stream open now (frames are rendered only for someone)."""
+        return self._watchers
+
+    def watching(self, change: int) -> None:
+        with self._watchers_lock:
+            self._watchers += change
 
     @property
     def port(self) -> int:

@@ -9,6 +9,7 @@ client, and a slow browser never slows the robot.
 
 from __future__ import annotations
 
+import json
 import threading
 from dataclasses import dataclass
 from typing import Any, Mapping
@@ -74,6 +75,7 @@ class LiveState:
         self._frame: bytes | None = None
         self._frame_number = 0
         self._closed = False
+        self._encoded: tuple[int, bytes] | None = None  # the newest state as JSON, made once per version
         self.title = title
 
     # -- what the session pushes ----------------------------------------------
@@ -150,6 +152,14 @@ class LiveState:
                 "version": self._version,
             }
             return _Snapshot(self._version, data)
+
+    def encoded(self) -> tuple[int, bytes]:
+        """(version, the snapshot as JSON bytes), encoded once however many streams ask."""
+        with self._changed:
+            if self._encoded is None or self._encoded[0] != self._version:
+                snapshot = self.snapshot()
+                self._encoded = (snapshot.version, json.dumps(snapshot.data, separators=(",", ":")).encode())
+            return self._encoded
 
     def wait(self, after: int, timeout: float) -> int:
         """Block until the version passes `after` (or `timeout`, or close); the version then."""

@@ -2,7 +2,8 @@
 
 The replay runs in a subprocess, as a user starts it. The test opens the
 printed address, records every change of the step list from the DOM (a
-MutationObserver, so no state in between is missed), presses Enter to start,
+MutationObserver on the list and its rows' status, so no state in between
+is missed: the page redraws only what changed), presses Enter to start,
 and reads what the page showed: the edit's steps, the run's colours tick by
 tick, the failure beside its step, the conversation, the camera, and the
 legend. Screenshots go to the test's tmp folder.
@@ -31,7 +32,8 @@ RECORD = """
 window.__seen = [];
 const record = () => window.__seen.push([...document.querySelectorAll('#tree li')].map(
     li => [li.dataset.id, li.firstChild.textContent, li.dataset.status, getComputedStyle(li).backgroundColor]));
-new MutationObserver(record).observe(document.getElementById('tree'), {childList: true});
+new MutationObserver(record).observe(document.getElementById('tree'),
+    {childList: true, subtree: true, attributes: true, attributeFilter: ['class', 'data-status']});
 record();
 """
 GREEN, RED, YELLOW = "rgb(183, 228, 199)", "rgb(244, 163, 163)", "rgb(255, 224, 138)"

@@ -22,7 +22,7 @@ from btuf_cli.live import LiveView, RunVideo, SceneCamera, Watch
 from dialogue.manager import DialogueManager
 from dialogue.observer import SessionObserver
 
-from .test_server import get
+from .test_server import EventReader, get
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -94,6 +94,7 @@ def test_a_failed_run_reaches_the_page_with_its_failure_and_frames(registry, obs
         live.run_started(runner)
         report = runner.run()
         live.run_ended(runner, report)
+        assert live.settle()  # frames come from the camera's own process
         data = state(live)
         assert report.outcome == "failure" and data["outcome"] == "failure"
         assert "running" in statuses_seen  # tick by tick, the root was running
@@ -113,7 +114,11 @@ def test_a_failed_run_reaches_the_page_with_its_failure_and_frames(registry, obs
 def test_a_paced_run_keeps_real_time_and_sends_at_least_five_frames_a_second(registry, obstacle_world):
     tree = files.load(ROOT / "trees" / "subtask1.yaml", registry)
     live = LiveView(registry, paced=True).start()
+    page = EventReader(live.server)  # frames are rendered during a run only while a page listens
     try:
+        page.next_event()
+        live.show_world(obstacle_world)  # as a session does when it starts: the camera's process is ready by the run
+        assert live.settle()
         runner = Runner(tree, registry, context=obstacle_world, world=obstacle_world, on_tick=live.run_ticked,
                         tick_budget=40)  # two simulated seconds
         started = time.perf_counter()
@@ -122,11 +127,52 @@ def test_a_paced_run_keeps_real_time_and_sends_at_least_five_frames_a_second(reg
         report = runner.run()
         wall = time.perf_counter() - started
         assert wall >= report.sim_seconds * 0.95  # never ahead of the simulated clock
+        assert live.settle()
         fps = (live.frames - frames) / wall
         if fps < 5:
             pytest.skip(f"{fps:.1f} camera frames a second: this machine is too busy to measure it (see bench_view.py)")
     finally:
+        page.close()
         live.close()
+
+
+def test_frames_during_a_run_are_rendered_only_while_a_page_listens(registry, obstacle_world):
+    tree = files.load(ROOT / "trees" / "subtask1.yaml", registry)
+    for listening in (False, True):
+        # Rendered here, in the run loop, so that a frame is asked for and made at every tick when someone looks.
+        live = LiveView(registry, paced=False, fps=1000.0, render_apart=False).start()
+        page = EventReader(live.server) if listening else None
+        try:
+            if page is not None:
+                page.next_event()
+            obstacle_world.reset()
+            runner = Runner(tree, registry, context=obstacle_world, world=obstacle_world, on_tick=live.run_ticked,
+                            tick_budget=20)
+            live.run_started(runner)
+            report = runner.run()
+            live.run_ended(runner, report)
+            assert live.settle()
+            if listening:
+                assert live.frames == report.ticks + 2
+            else:
+                assert live.frames == 2  # the scene as the run started and as it left it, for a page opened later
+        finally:
+            if page is not None:
+                page.close()
+            live.close()
+
+
+def test_frames_are_rendered_in_a_process_of_their_own_or_else_here(registry, obstacle_world):
+    for apart in (True, False):
+        live = LiveView(registry, paced=False, render_apart=apart).start()
+        try:
+            assert live.rendering_apart is apart
+            live.show_world(obstacle_world)
+            assert live.settle()
+            assert live.frames == 1 and live.state.frame().startswith(b"\x89PNG")
+        finally:
+            live.close()
+        assert live.renderer is None or not live.renderer.alive
 
 
 def test_a_run_video_has_five_frames_a_simulated_second(registry, obstacle_world, tmp_path):

@@ -10,16 +10,54 @@ function text(tag, content, className) {
   return el;
 }
 
+// Each event carries the whole state; the page redraws only what changed in it, so a run's
+// twenty status events a second touch a few class names, not the whole list.
+let shownShape = "";
+let shownLegend = "";
+let shownFailure = "";
+
 function showTree(rows) {
   const list = $("tree");
-  list.replaceChildren(...rows.map((row) => {
-    const shown = row.kind === "action" ? `[${row.label}]` : row.kind === "condition" ? `(${row.label})` : row.label;
-    const li = text("li", shown, `kind-${row.kind}` + (row.status ? ` status-${row.status}` : ""));
-    li.style.marginLeft = `${row.depth * 1.1}em`;
-    li.dataset.id = row.id;
-    li.dataset.status = row.status || "";
-    return li;
-  }));
+  const shape = JSON.stringify(rows.map((row) => [row.id, row.depth, row.kind, row.label]));
+  if (shape !== shownShape) {
+    shownShape = shape;
+    shownFailure = "";
+    list.replaceChildren(...rows.map((row) => {
+      const shown = row.kind === "action" ? `[${row.label}]` : row.kind === "condition" ? `(${row.label})` : row.label;
+      const li = text("li", shown);
+      li.style.marginLeft = `${row.depth * 1.1}em`;
+      li.dataset.id = row.id;
+      return li;
+    }));
+  }
+  rows.forEach((row, index) => {
+    const li = list.children[index];
+    const className = `kind-${row.kind}` + (row.status ? ` status-${row.status}` : "");
+    if (li.className !== className) li.className = className;
+    if (li.dataset.status !== (row.status || "")) li.dataset.status = row.status || "";
+  });
+}
+
+function showFailure(failure) {
+  const key = failure ? JSON.stringify(failure) : "";
+  if (key === shownFailure) return;
+  shownFailure = key;
+  const box = $("failure");
+  box.hidden = !failure;
+  box.textContent = failure ? `${failure.step} failed: ${failure.reason}` : "";
+  for (const old of document.querySelectorAll("#tree .reason")) old.remove();
+  if (failure) {
+    const li = document.querySelector(`#tree li[data-id="${CSS.escape(failure.node)}"]`);
+    if (li) li.append(text("span", ` — ${failure.reason}`, "reason"));
+  }
+}
+
+function showDialogue(lines) {
+  const list = $("dialogue");
+  const same = list.children.length <= lines.length && [...list.children].every((li, i) => li.textContent === lines[i].text);
+  if (!same) list.replaceChildren();
+  for (const d of lines.slice(list.children.length)) list.append(text("li", d.text, `who-${d.who}`));
+  list.scrollTop = list.scrollHeight;
 }
 
 function showLegend(legend) {
@@ -38,19 +76,13 @@ function show(state) {
   document.body.dataset.version = state.version;
   $("title").textContent = `BTUF — ${state.title}`;
   showTree(state.rows);
-  showLegend(state.legend);
+  const legend = JSON.stringify(state.legend);
+  if (legend !== shownLegend) { shownLegend = legend; showLegend(state.legend); }
   const outcome = $("outcome");
   outcome.textContent = state.outcome ? `(${state.outcome})` : "";
   outcome.className = state.outcome ? `outcome-${state.outcome}` : "";
-  const failure = $("failure");
-  failure.hidden = !state.failure;
-  failure.textContent = state.failure ? `${state.failure.step} failed: ${state.failure.reason}` : "";
-  if (state.failure) {
-    const li = document.querySelector(`#tree li[data-id="${CSS.escape(state.failure.node)}"]`);
-    if (li) li.append(text("span", ` — ${state.failure.reason}`, "reason"));
-  }
-  $("dialogue").replaceChildren(...state.dialogue.map((d) => text("li", d.text, `who-${d.who}`)));
-  $("dialogue").scrollTop = $("dialogue").scrollHeight;
+  showFailure(state.failure);
+  showDialogue(state.dialogue);
   if (state.frame && state.frame !== shownFrame) {
     shownFrame = state.frame;
     $("camera").src = `camera.png?n=${state.frame}`;

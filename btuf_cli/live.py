@@ -89,7 +89,7 @@ class LiveView(SessionObserver):
         self.render_apart = render_apart
         self.renderer = None  # the camera's child process, from start()
         self.frames = 0  # camera frames that reached the page
-        self.frame_cpu_seconds = 0.0  # this process's CPU time spent on frames (pose, or render and encode)
+        self.frame_cpu_seconds = 0.0  # the run loop's CPU time spent on frames (the pose, or render and encode)
         self._next_frame = 0.0
         self._clock: tuple[float, float] | None = None  # (wall, simulated) seconds when the run started
 
@@ -184,7 +184,7 @@ class LiveView(SessionObserver):
         """Ask for a frame of the scene now; False when none will come of it (the child is busy, or no camera)."""
         if not hasattr(world, "client"):
             return False
-        started = time.process_time()
+        started = time.thread_time()  # the run loop's own CPU time, not the server's threads'
         try:
             if self.rendering_apart:
                 from skills.camera import scene_pose
@@ -198,7 +198,7 @@ class LiveView(SessionObserver):
             self._arrived(encode_png(image))
             return True
         finally:
-            self.frame_cpu_seconds += time.process_time() - started
+            self.frame_cpu_seconds += time.thread_time() - started
 
     def _arrived(self, png: bytes) -> None:
         self.state.show_frame(png)

@@ -168,6 +168,7 @@ class CameraProcess:
         self._child = subprocess.Popen([sys.executable, "-m", "skills.camera", encoder, str(width), str(height)],
                                        stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, env=env)
         self.alive = True
+        self.last_peak_rss_mib: float | None = None
         self._reader = threading.Thread(target=self._read, name="btuf-camera", daemon=True)
         self._reader.start()
 
@@ -222,7 +223,16 @@ class CameraProcess:
         with self._changed:
             return self._changed.wait_for(lambda: not self._busy, timeout=timeout)
 
+    def peak_rss_mib(self) -> float | None:
+        """The child's peak resident memory (Linux; None elsewhere or once it has ended)."""
+        try:
+            with open(f"/proc/{self._child.pid}/status", encoding="ascii") as status:
+                return next(int(line.split()[1]) / 1024 for line in status if line.startswith("VmHWM:"))
+        except (OSError, StopIteration, ValueError):
+            return None
+
     def close(self) -> None:
+        self.last_peak_rss_mib = self.peak_rss_mib()
         with self._changed:
             self.alive = False
         try:

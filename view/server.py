@@ -16,6 +16,7 @@ import hmac
 import secrets
 import socket
 import threading
+import time
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
 
@@ -27,6 +28,9 @@ _PAGE_FILES = {"": ("index.html", "text/html; charset=utf-8"),
                "app.js": ("app.js", "text/javascript; charset=utf-8"),
                "style.css": ("style.css", "text/css; charset=utf-8")}
 _HEARTBEAT_SECONDS = 10.0  # a comment line now and then shows a dead connection to the server
+# Statuses, lines and frames go to a page at most this often: a --fast run ticks a thousand times a second,
+# which no one can see, and each event costs the server and the page. A new tree goes at once.
+_MIN_GAP_SECONDS = 0.02
 
 
 def _page_files() -> dict[str, tuple[bytes, str]]:
@@ -88,16 +92,21 @@ class _Handler(BaseHTTPRequestHandler):
         self.send_header("Connection", "close")
         self.end_headers()
         self.close_connection = True
-        seen = -1
+        seen, seen_tree, sent = -1, -1, 0.0
         live.watching(+1)
         try:
             self.wfile.write(b"retry: 1000\n\n")
             while not live.stopping.is_set():
                 if live.state.version > seen:
+                    early = _MIN_GAP_SECONDS - (time.monotonic() - sent)
+                    if early > 0 and live.state.tree_version == seen_tree:
+                        live.state.wait_tree(seen_tree, early)
                     # Only the newest state, however many changes came meanwhile: a slow tab skips, never queues.
+                    seen_tree = live.state.tree_version
                     seen, body = live.state.encoded()
                     self.wfile.write(b"event: state\ndata: " + body + b"\n\n")
                     self.wfile.flush()
+                    sent = time.monotonic()
                 if live.state.closed:
                     break
                 if live.state.wait(seen, _HEARTBEAT_SECONDS) <= seen:

@@ -68,6 +68,8 @@ class LiveState:
         self._changed = threading.Condition()
         self._version = 0
         self._tree: Tree | None = None
+        self._rows: list[dict[str, Any]] = []
+        self._tree_version = 0  # bumped by a new tree only: what a page must see at once
         self._statuses: dict[str, str] = {}
         self._dialogue: list[dict[str, str]] = []
         self._failure: dict[str, str] | None = None
@@ -82,8 +84,11 @@ class LiveState:
 
     def show_tree(self, tree: Tree, statuses: Mapping[str, str] | None = None) -> None:
         """A new tree (an edit, a load): statuses start afresh unless given."""
+        rows = tree_rows(tree, self.registry)  # labels and depths once a tree; each tick only adds statuses
         with self._changed:
             self._tree = tree
+            self._tree_version += 1
+            self._rows = rows
             self._statuses = dict(statuses or {})
             self._outcome = ""
             self._bump()
@@ -134,6 +139,10 @@ class LiveState:
     def version(self) -> int:
         return self._version
 
+    @property
+    def tree_version(self) -> int:
+        return self._tree_version
+
     def frame(self) -> bytes | None:
         with self._changed:
             return self._frame
@@ -141,9 +150,10 @@ class LiveState:
     def snapshot(self) -> _Snapshot:
         with self._changed:
             tree = self._tree
+            shown = shown_statuses(tree, self._statuses, self._outcome or None) if tree is not None else {}
             data = {
                 "title": tree.name if tree is not None else self.title,
-                "rows": tree_rows(tree, self.registry, self._statuses, self._outcome) if tree is not None else [],
+                "rows": [{**row, "status": shown.get(row["id"], "")} for row in self._rows],
                 "dialogue": list(self._dialogue),
                 "failure": self._failure,
                 "outcome": self._outcome,
@@ -166,6 +176,11 @@ class LiveState:
         with self._changed:
             self._changed.wait_for(lambda: self._version > after or self._closed, timeout=timeout)
             return self._version
+
+    def wait_tree(self, after: int, timeout: float) -> None:
+        """Block until a tree newer than `after` is shown (or `timeout`, or close)."""
+        with self._changed:
+            self._changed.wait_for(lambda: self._tree_version > after or self._closed, timeout=timeout)
 
     def _bump(self) -> None:
         self._version += 1

@@ -159,3 +159,20 @@ def test_stopping_closes_the_streams_and_the_port():
     assert done.wait(5)
     with pytest.raises(OSError):
         socket.create_connection(("127.0.0.1", server.port), timeout=1).close()
+
+
+def test_a_burst_of_ticks_reaches_a_page_as_fewer_events_ending_in_the_newest(live, registry):
+    reader = EventReader(live)
+    try:
+        root = reader.next_event()["rows"][0]["id"]
+        for tick in range(300):  # a --fast run: far more ticks than a page can show
+            live.state.show_statuses({root: "running" if tick < 299 else "success"})
+        events = [reader.next_event()]
+        while events[-1]["rows"][0]["status"] != "success":
+            events.append(reader.next_event())
+        assert len(events) < 100
+        tree = apply(new_tree("pick and place"), AddAction("ReachObjectWithArm"), registry).tree
+        live.state.show_tree(tree)  # a new tree is not held back behind the last tick's event
+        assert len(reader.next_event()["rows"]) == tree.tbtn
+    finally:
+        reader.close()

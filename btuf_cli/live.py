@@ -161,8 +161,16 @@ class LiveView(SessionObserver):
                 time.sleep(min(ahead, 1.0))
         now = time.perf_counter()
         # By the wall clock, from when the frame was asked for (not when it came): a steady rate.
-        if now >= self._next_frame and self.server.watchers and self._send_frame(runner.world):
-            self._next_frame = max(self._next_frame + 1.0 / self.fps, now)
+        if not self.server.watchers:
+            return
+        if self.paced and self.rendering_apart and self.renderer.has_pending:
+            self._send_frame(runner.world, must=True)  # the frame waiting for the camera: this tick's newer pose
+        elif now >= self._next_frame:
+            # Paced, a frame due while the camera is busy waits for it (no wait for a tick after it is free).
+            # With --fast, ticks come too quickly to bother: the frame is dropped and asked for again.
+            if self._send_frame(runner.world, must=self.paced):
+                period = 1.0 / self.fps  # the rate kept when a tick comes late, never two frames back to back
+                self._next_frame = max(self._next_frame + period, now + period / 2)
 
     def run_ended(self, runner: Runner, report: RunReport) -> None:
         self.state.show_statuses(report.statuses, report.outcome)

@@ -176,6 +176,11 @@ class CameraProcess:
     def busy(self) -> bool:
         return self._busy
 
+    @property
+    def has_pending(self) -> bool:
+        """A frame waits for the child to be free."""
+        return self._pending is not None
+
     def offer(self, pose: Pose, must: bool = False) -> bool:
         """Render `pose` if the child is free; if busy, keep it as the next frame when `must`. Whether it will be shown."""
         with self._changed:

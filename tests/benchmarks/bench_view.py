@@ -285,7 +285,7 @@ def report(results: dict) -> None:
     else:
         print(f"  edit -> DOM: skipped ({dom['skipped']})")
     where = "its own process" if paced["apart"] else "the run loop"
-    print(f"  paced run: {paced['fps']:.1f} camera frames a second ({paced['frames']} in {paced['wall_s']:.1f} s, "
+    print(f"  paced run: {paced['fps']:.2f} camera frames a second ({paced['frames']} in {paced['wall_s']:.1f} s, "
           f"{paced['sim_s']:.1f} s simulated; target >= 5: {'met' if paced['fps'] >= 5 else 'MISSED'}); "
           f"CPU a frame: {paced['sim_cpu_ms_per_frame']:.2f} ms in the simulation, "
           f"{paced['camera_cpu_ms_per_frame']:.1f} ms rendering in {where}")

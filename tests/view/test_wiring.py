@@ -249,3 +249,49 @@ def test_chat_with_view_prints_the_address_and_saves_a_video_per_run(tmp_path):
     videos = list((tmp_path / "store" / "sessions" / "watched" / "pictures").glob("run-*.apng"))  # sessions beside --store
     assert [v.name for v in videos] == ["run-001.apng"] and f"(video: {videos[0]})" in process.stdout
     assert b"acTL" in videos[0].read_bytes()
+
+
+class BusyCamera:
+    """A camera process stand-in that is always busy: what the run loop asks of it, and whether it must be shown."""
+
+    alive, busy = True, True
+
+    def __init__(self) -> None:
+        self.offers: list[bool] = []
+        self.has_pending = False
+
+    def offer(self, pose, must=False):
+        self.offers.append(must)
+        self.has_pending = self.has_pending or must
+        return must
+
+    def settle(self, timeout=10.0):
+        return True
+
+    def close(self):
+        pass
+
+
+@pytest.mark.parametrize("paced", [True, False])
+def test_a_frame_due_while_the_camera_is_busy_waits_with_the_newest_pose_when_paced(registry, obstacle_world, paced):
+    from types import SimpleNamespace
+
+    live = LiveView(registry, paced=paced, render_apart=False).start()
+    page = EventReader(live.server)
+    try:
+        page.next_event()
+        live.renderer = camera = BusyCamera()
+        tick = SimpleNamespace(statuses={}, world=obstacle_world)
+        live.run_ticked(tick)  # a frame is due: the camera is busy
+        obstacle_world.step()
+        live.run_ticked(tick)
+        if paced:
+            assert camera.offers == [True, True]  # kept, then replaced by the next tick's pose
+            camera.has_pending = camera.busy = False  # the camera took it
+            live.run_ticked(tick)
+            assert camera.offers == [True, True]  # the next one is not due yet
+        else:
+            assert camera.offers == [False, False]  # dropped, and asked for again at the next tick
+    finally:
+        page.close()
+        live.close()

@@ -16,7 +16,8 @@ one client, so a render thread would still stop the simulation for each
 frame. `CameraProcess` renders in a child process instead (`python -m
 skills.camera`): the simulation hands it a pose and goes on at once; the
 frame comes back encoded, and when the child is busy a new pose is dropped,
-or kept as the one next frame when it must be shown (a scene change).
+or kept as the one next frame when it must be shown (a scene change). The
+child runs at a lower priority than the simulation.
 """
 
 from __future__ import annotations
@@ -244,8 +245,9 @@ class CameraProcess:
             self._child.stdin.close()
         except OSError:
             pass
+        self._child.terminate()  # it holds nothing to keep, and may still be starting up
         try:
-            self._child.wait(timeout=3)
+            self._child.wait(timeout=2)
         except subprocess.TimeoutExpired:
             self._child.kill()
             self._child.wait()
@@ -254,6 +256,12 @@ class CameraProcess:
 
 def _serve(encoder: str, width: int, height: int) -> None:
     """The child: read poses from stdin, write (encoded frame, CPU seconds) to stdout, until stdin closes."""
+    try:
+        # Below the simulation (same session, so same scheduling group): with --fast the run goes first, and a
+        # paced run sleeps most of the time anyway.
+        os.nice(5)
+    except (AttributeError, OSError):
+        pass
     out = os.fdopen(os.dup(1), "wb")
     os.dup2(os.open(os.devnull, os.O_WRONLY), 1)  # PyBullet prints to stdout; it must not mix with frames
     module, _, name = encoder.partition(":")

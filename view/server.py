@@ -136,7 +136,8 @@ class LiveServer:
         self._watchers_lock = threading.Lock()
         self._server = _Server(("127.0.0.1", port), _Handler)
         self._server.live = self
-        self._thread = threading.Thread(target=self._server.serve_forever, name="btuf-view", daemon=True)
+        # Polled 10 times a second (not the default 2) so that stopping the session closes the port at once.
+        self._thread = threading.Thread(target=self._server.serve_forever, args=(0.1,), name="btuf-view", daemon=True)
 
     @property
     def watchers(self) -> int:

@@ -114,7 +114,7 @@ class LiveView(SessionObserver):
             try:
                 from skills.camera import CameraProcess
 
-                self.renderer = CameraProcess(self._arrived, "view.png:encode_png", self.camera.width, self.camera.height)
+                self.renderer = CameraProcess(self._arrived, "view.png:encode_frame", self.camera.width, self.camera.height)
             except (ImportError, OSError):  # no PyBullet, or no process to be had: render here
                 self.renderer = None
         return self
@@ -201,9 +201,9 @@ class LiveView(SessionObserver):
             image = self.camera.frame(world)
             if image is None:
                 return False
-            from view import encode_png
+            from view import encode_frame
 
-            self._arrived(encode_png(image))
+            self._arrived(encode_frame(image))
             return True
         finally:
             self.frame_cpu_seconds += time.thread_time() - started

@@ -9,8 +9,8 @@ and are served by BTUF: no CDN, nothing read from disk by a path the browser
 sends. The view only shows: it never changes the session.
 """
 
-from .png import AnimatedPNG, encode_png
+from .png import AnimatedPNG, encode_frame, encode_png
 from .server import LiveServer
 from .state import LiveState, tree_rows
 
-__all__ = ["LiveState", "LiveServer", "tree_rows", "encode_png", "AnimatedPNG"]
+__all__ = ["LiveState", "LiveServer", "tree_rows", "encode_png", "encode_frame", "AnimatedPNG"]

@@ -70,3 +70,14 @@ def test_frames_of_another_size_and_empty_videos_are_refused():
     video.add(np.zeros((4, 4, 3), dtype=np.uint8))
     with pytest.raises(ValueError):
         video.add(np.zeros((5, 4, 3), dtype=np.uint8))
+
+
+def test_a_live_frame_is_a_png_that_decodes_to_the_same_pixels():
+    from view import encode_frame
+
+    rgb = (np.arange(24 * 32 * 3) % 251).astype(np.uint8).reshape(24, 32, 3)
+    data = encode_frame(rgb)
+    assert data.startswith(b"\x89PNG")
+    idat = data[data.index(b"IDAT") + 4: data.index(b"IEND") - 8]
+    rows = np.frombuffer(zlib.decompress(idat), dtype=np.uint8).reshape(24, 1 + 32 * 3)
+    assert (rows[:, 0] == 0).all() and np.array_equal(rows[:, 1:].reshape(24, 32, 3), rgb)

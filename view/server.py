@@ -15,6 +15,7 @@ from __future__ import annotations
 import hmac
 import secrets
 import socket
+import sys
 import threading
 import time
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
@@ -122,6 +123,13 @@ class _Server(ThreadingHTTPServer):
     daemon_threads = True
     allow_reuse_address = True
     live: "LiveServer"
+
+    def handle_error(self, request, client_address) -> None:
+        # socketserver prints a traceback to the terminal, which belongs to the dialogue. A tab that drops a
+        # request (a camera frame replaced by a newer one before it came) is normal; anything else is one line.
+        error = sys.exc_info()[1]
+        if not isinstance(error, ConnectionError):
+            print(f"The live view could not answer a request: {error}", file=sys.stderr)
 
 
 class LiveServer:

@@ -176,3 +176,13 @@ def test_a_burst_of_ticks_reaches_a_page_as_fewer_events_ending_in_the_newest(li
         assert len(reader.next_event()["rows"]) == tree.tbtn
     finally:
         reader.close()
+
+
+def test_a_dropped_request_prints_no_traceback_and_another_error_one_line(live, capsys):
+    for error, printed in ((BrokenPipeError(32, "Broken pipe"), ""), (ValueError("bad"), "could not answer a request: bad\n")):
+        try:
+            raise error
+        except Exception:
+            live._server.handle_error(None, ("127.0.0.1", 1))
+        err = capsys.readouterr().err
+        assert "Traceback" not in err and err.endswith(printed) and err.count("\n") == (1 if printed else 0)

@@ -159,10 +159,10 @@ class LiveView(SessionObserver):
             ahead = (getattr(runner.world, "sim_seconds", 0.0) - sim0) - (time.perf_counter() - wall0)
             if ahead > 0:
                 time.sleep(min(ahead, 1.0))
-        now = time.perf_counter()
-        # By the wall clock, from when the frame was asked for (not when it came): a steady rate.
-        if not self.server.watchers:
+        if not self.server.watchers:  # no page open: no frames during the run, the one at its end will do
             return
+        # By the wall clock, from when the frame was asked for (not when it came): a steady rate.
+        now = time.perf_counter()
         if self.paced and self.rendering_apart and self.renderer.has_pending:
             self._send_frame(runner.world, must=True)  # the frame waiting for the camera: this tick's newer pose
         elif now >= self._next_frame:

@@ -9,6 +9,7 @@ client, and a slow browser never slows the robot.
 
 from __future__ import annotations
 
+import json
 import threading
 from dataclasses import dataclass
 from typing import Any, Mapping
@@ -67,6 +68,8 @@ class LiveState:
         self._changed = threading.Condition()
         self._version = 0
         self._tree: Tree | None = None
+        self._rows: list[dict[str, Any]] = []
+        self._tree_version = 0  # bumped by a new tree only: what a page must see at once
         self._statuses: dict[str, str] = {}
         self._dialogue: list[dict[str, str]] = []
         self._failure: dict[str, str] | None = None
@@ -74,14 +77,18 @@ class LiveState:
         self._frame: bytes | None = None
         self._frame_number = 0
         self._closed = False
+        self._encoded: tuple[int, bytes] | None = None  # the newest state as JSON, made once per version
         self.title = title
 
     # -- what the session pushes ----------------------------------------------
 
     def show_tree(self, tree: Tree, statuses: Mapping[str, str] | None = None) -> None:
         """A new tree (an edit, a load): statuses start afresh unless given."""
+        rows = tree_rows(tree, self.registry)  # labels and depths once a tree; each tick only adds statuses
         with self._changed:
             self._tree = tree
+            self._tree_version += 1
+            self._rows = rows
             self._statuses = dict(statuses or {})
             self._outcome = ""
             self._bump()
@@ -132,6 +139,10 @@ class LiveState:
     def version(self) -> int:
         return self._version
 
+    @property
+    def tree_version(self) -> int:
+        return self._tree_version
+
     def frame(self) -> bytes | None:
         with self._changed:
             return self._frame
@@ -139,9 +150,10 @@ class LiveState:
     def snapshot(self) -> _Snapshot:
         with self._changed:
             tree = self._tree
+            shown = shown_statuses(tree, self._statuses, self._outcome or None) if tree is not None else {}
             data = {
                 "title": tree.name if tree is not None else self.title,
-                "rows": tree_rows(tree, self.registry, self._statuses, self._outcome) if tree is not None else [],
+                "rows": [{**row, "status": shown.get(row["id"], "")} for row in self._rows],
                 "dialogue": list(self._dialogue),
                 "failure": self._failure,
                 "outcome": self._outcome,
@@ -151,11 +163,24 @@ class LiveState:
             }
             return _Snapshot(self._version, data)
 
+    def encoded(self) -> tuple[int, bytes]:
+        """(version, the snapshot as JSON bytes), encoded once however many streams ask."""
+        with self._changed:
+            if self._encoded is None or self._encoded[0] != self._version:
+                snapshot = self.snapshot()
+                self._encoded = (snapshot.version, json.dumps(snapshot.data, separators=(",", ":")).encode())
+            return self._encoded
+
     def wait(self, after: int, timeout: float) -> int:
         """Block until the version passes `after` (or `timeout`, or close); the version then."""
         with self._changed:
             self._changed.wait_for(lambda: self._version > after or self._closed, timeout=timeout)
             return self._version
+
+    def wait_tree(self, after: int, timeout: float) -> None:
+        """Block until a tree newer than `after` is shown (or `timeout`, or close)."""
+        with self._changed:
+            self._changed.wait_for(lambda: self._tree_version > after or self._closed, timeout=timeout)
 
     def _bump(self) -> None:
         self._version += 1

@@ -14,17 +14,18 @@ of ~52 ms (docs/tuning-view.md), and looks the same at that size.
 PyBullet holds the GIL through `getCameraImage` and is not thread-safe on
 one client, so a render thread would still stop the simulation for each
 frame. `CameraProcess` renders in a child process instead (`python -m
-skills.camera`): the simulation hands it a pose and goes on at once; the
-frame comes back encoded, and when the child is busy a new pose is dropped,
-or kept as the one next frame when it must be shown (a scene change). The
+skills.camera`): the simulation hands it a pose (a JSON line) and goes on
+at once; the frame comes back encoded (a JSON header line with its length,
+then its bytes: no pickle either way), and when the child is busy a new pose
+is dropped, or kept as the one next frame when it must be shown (a scene change). The
 child runs at a lower priority than the simulation.
 """
 
 from __future__ import annotations
 
 import importlib
+import json
 import os
-import pickle
 import subprocess
 import sys
 import tempfile
@@ -196,7 +197,7 @@ class CameraProcess:
 
     def _send(self, pose: Pose) -> bool:
         try:
-            pickle.dump(pose, self._child.stdin, protocol=pickle.HIGHEST_PROTOCOL)
+            self._child.stdin.write(json.dumps(pose).encode() + b"\n")
             self._child.stdin.flush()
             return True
         except (OSError, ValueError):
@@ -206,8 +207,8 @@ class CameraProcess:
     def _read(self) -> None:
         while True:
             try:
-                image, cpu = pickle.load(self._child.stdout)
-            except (EOFError, OSError, ValueError, pickle.UnpicklingError):
+                image, cpu = _read_frame(self._child.stdout)
+            except (EOFError, OSError, ValueError, KeyError, TypeError):
                 return self._died()
             self.rendered += 1
             self.child_cpu_seconds += cpu
@@ -254,6 +255,23 @@ class CameraProcess:
         self._reader.join(timeout=2)
 
 
+def _tuples(value: Any) -> Any:
+    """A pose read back from JSON: its lists as the tuples `MirrorScene` compares shapes by."""
+    return tuple(_tuples(item) for item in value) if isinstance(value, list) else value
+
+
+def _read_frame(stream) -> tuple[bytes, float]:
+    """One frame from the child: its header line, then exactly that many bytes."""
+    header = stream.readline()
+    if not header:
+        raise EOFError("the camera's process has ended")
+    info = json.loads(header)
+    image = stream.read(int(info["bytes"]))
+    if len(image) != int(info["bytes"]):
+        raise EOFError("the camera's process ended in the middle of a frame")
+    return image, float(info["cpu"])
+
+
 def _serve(encoder: str, width: int, height: int) -> None:
     """The child: read poses from stdin, write (encoded frame, CPU seconds) to stdout, until stdin closes."""
     try:
@@ -270,12 +288,15 @@ def _serve(encoder: str, width: int, height: int) -> None:
     source = sys.stdin.buffer
     while True:
         try:
-            pose = pickle.load(source)
-        except (EOFError, OSError):
+            line = source.readline()
+            if not line:
+                break
+            pose = _tuples(json.loads(line))
+        except (OSError, ValueError):
             break
         started = time.process_time()
-        image = encode(scene.render(pose))
-        pickle.dump((image, time.process_time() - started), out, protocol=pickle.HIGHEST_PROTOCOL)
+        image = bytes(encode(scene.render(pose)))
+        out.write(json.dumps({"bytes": len(image), "cpu": time.process_time() - started}).encode() + b"\n" + image)
         out.flush()
     scene.close()
 

@@ -41,11 +41,10 @@ import yaml
 
 from .errors import BTUFError
 from .version import __version__
-from .files import MAX_FILE_BYTES, _schema_message, tree_from_dict, tree_to_dict
-from .safe_parse import decode_text, looks_like_pickle, parse_text
+from .files import MAX_FILE_BYTES, _schema_message, parse_plain, tree_from_dict, tree_to_dict
 from .model import LEAVES, Tree
 from .registry import SkillRegistry, SkillSpec
-from .validate import MAX_DEPTH, MAX_NODES, check_tree
+from .validate import check_tree
 
 __all__ = [
     "BUNDLE_VERSION", "MAX_BUNDLE_BYTES", "BundleError", "MissingSkills", "Provenance", "Bundle",
@@ -267,17 +266,8 @@ def _listed(items: tuple[str, ...], empty: str = "") -> str:
 
 
 def _parse(raw: bytes | str, source: str) -> Any:
-    """Bytes to plain data under the tree files' rules (`safe_parse`), before anything else looks at it."""
-    if isinstance(raw, str):
-        raw = raw.encode("utf-8", errors="surrogatepass")
-    if len(raw) > MAX_BUNDLE_BYTES:
-        raise BundleError(f"{source} is too large ({len(raw):,} bytes or more; a bundle is at most {MAX_BUNDLE_BYTES:,}).")
-    if not raw.strip():
-        raise BundleError(f"{source} is empty.")
-    if looks_like_pickle(raw):
-        raise BundleError(f"{source} is a binary file (perhaps a pickle, which BTUF never opens), not a bundle.")
+    """Bytes to plain data under the tree files' own rules (`files.parse_plain`), said about the bundle."""
     try:
-        text = decode_text(raw, source)
-        return parse_text(text, source, max_depth=2 * MAX_DEPTH + 4, max_nodes=MAX_NODES)
-    except BTUFError as exc:  # the tree files' own refusals, said about the bundle
+        return parse_plain(raw, source, what="a bundle", max_bytes=MAX_BUNDLE_BYTES)
+    except BTUFError as exc:
         raise BundleError(exc.message) from None

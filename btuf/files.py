@@ -43,6 +43,7 @@ __all__ = [
     "load",
     "schema",
     "check_storable",
+    "parse_plain",
 ]
 
 FORMAT_VERSION = 1
@@ -223,19 +224,7 @@ def dumps(tree: Tree, fmt: str = "yaml") -> str:
 
 def loads(raw: bytes | str, registry: SkillRegistry | None = None, source: str = "The tree") -> Tree:
     """Read a tree from YAML or JSON text; raises only `TreeFileError`."""
-    if isinstance(raw, str):
-        raw = raw.encode("utf-8", errors="surrogatepass")
-    if len(raw) > MAX_FILE_BYTES:
-        raise TreeFileError(f"{source} is too large ({len(raw):,} bytes; a tree file is at most {MAX_FILE_BYTES:,}).")
-    if not raw.strip():
-        raise TreeFileError(f"{source} is empty.")
-    if looks_like_pickle(raw):
-        raise TreeFileError(
-            f"{source} looks like a Python pickle. BTUF never opens pickles, because loading one can run code; "
-            "trees are saved as YAML."
-        )
-    text = decode_text(raw, source)
-    data = parse_text(text, source, max_depth=2 * MAX_DEPTH + 4, max_nodes=MAX_NODES)  # a node is a mapping in a list
+    data = parse_plain(raw, source)
     tree = tree_from_dict(data, registry, source)
     if tree.next_id > MAX_NODE_NUMBER:
         # The schema would allow more, but then a session's edits could number nodes past it.
@@ -244,6 +233,25 @@ def loads(raw: bytes | str, registry: SkillRegistry | None = None, source: str =
             f"trees numbered up to {MAX_NODE_NUMBER:,}, so that edits always have room within the file format."
         )
     return tree
+
+
+def parse_plain(raw: bytes | str, source: str, *, what: str = "a tree file", max_bytes: int = MAX_FILE_BYTES) -> Any:
+    """Untrusted bytes (a tree file, or a bundle that holds one) to plain data, under one set of rules: bounded
+    in size, not empty, never a pickle, a known text encoding, then `safe_parse` (depth, nodes, tags, aliases,
+    repeated keys, huge numbers). Raises only `TreeFileError`, naming `source`."""
+    if isinstance(raw, str):
+        raw = raw.encode("utf-8", errors="surrogatepass")
+    if len(raw) > max_bytes:  # read with a cap of one byte more, so the length may be all that was read
+        raise TreeFileError(f"{source} is too large ({len(raw):,} bytes or more; {what} is at most {max_bytes:,}).")
+    if not raw.strip():
+        raise TreeFileError(f"{source} is empty.")
+    if looks_like_pickle(raw):
+        raise TreeFileError(
+            f"{source} looks like a Python pickle. BTUF never opens pickles, because loading one can run code; "
+            "trees are saved as YAML."
+        )
+    text = decode_text(raw, source)
+    return parse_text(text, source, max_depth=2 * MAX_DEPTH + 4, max_nodes=MAX_NODES)  # a node is a mapping in a list
 
 
 def load(path: str | os.PathLike[str], registry: SkillRegistry | None = None) -> Tree:

@@ -34,7 +34,7 @@ from .parser import Match, ParseFailure
 from .text import normalise
 from .vocabulary import slots_for
 
-__all__ = ["Understanding", "Understood", "Snapped", "snap", "closest", "SNAP_SCORER"]
+__all__ = ["Understanding", "Understood", "Snapped", "SnapIndex", "snap", "closest", "SNAP_SCORER"]
 
 FILLERS = {"um", "uh", "uhm", "erm", "er", "hmm", "ah", "oh", "eh", "mm"}
 WORD_CUTOFF = 65  # a word less similar than this to any grammar word is left alone
@@ -67,8 +67,46 @@ class Snapped:
         return self.score / 100
 
 
+class SnapIndex(Sequence[str]):
+    """Sentences made ready for snapping once. SNAP_SCORER sorts the words of both sides and compares the
+    results with `fuzz.ratio`; here the sentences' sorted words are kept, and only the line's are sorted
+    per call. Exactly the scorer's results (sentences, scores, order), about ten times faster."""
+
+    def __init__(self, sentences: Iterable[str]) -> None:
+        self._sentences = tuple(sentences)
+        if not all(map(str.isascii, self._sentences)):  # the grammar's are; rapidfuzz splits others its own way
+            raise ValueError("a SnapIndex holds ASCII sentences; snap to others with `closest` on a list")
+        self._keys = [_sorted_words(sentence) for sentence in self._sentences]
+        self._longest = max(map(len, self._keys), default=0)
+
+    def __getitem__(self, index):  # type: ignore[override]
+        return self._sentences[index]
+
+    def __len__(self) -> int:
+        return len(self._sentences)
+
+    def closest(self, text: str, cutoff: float, limit: int = 3) -> list[Snapped]:
+        """The sentences at least `cutoff` close to `text`, closest first (ties in the sentences' order)."""
+        if not text.isascii():  # past ASCII rapidfuzz's white space is not Python's: let rapidfuzz split it
+            return closest(text, self._sentences, cutoff, limit)
+        key = _sorted_words(text)
+        if cutoff > 0 and 200 * self._longest < (cutoff - 1e-6) * (len(key) + self._longest):
+            # ratio <= 200 * shorter / (both lengths): a line this much longer than every sentence reaches
+            # none of them, so a long line costs nothing, whatever it holds
+            return []
+        found = process.extract(key, self._keys, scorer=fuzz.ratio, processor=None, limit=limit, score_cutoff=cutoff)
+        return [Snapped(self._sentences[i], score) for _key, score, i in found]
+
+
+def _sorted_words(text: str) -> str:
+    """What token_sort_ratio compares, for ASCII text: the words sorted, joined by one space."""
+    return " ".join(sorted(text.split()))
+
+
 def closest(text: str, sentences: Sequence[str], cutoff: float, limit: int = 3) -> list[Snapped]:
-    """The sentences at least `cutoff` (0 to 100) close to `text`, closest first."""
+    """The sentences at least `cutoff` (0 to 100) close to `text`, closest first; faster on a `SnapIndex`."""
+    if isinstance(sentences, SnapIndex):
+        return sentences.closest(text, cutoff, limit)
     return [Snapped(sentence, score)
             for sentence, score, _ in process.extract(text, sentences, scorer=SNAP_SCORER, limit=limit, score_cutoff=cutoff)]
 
@@ -125,6 +163,10 @@ class Understanding:
     def sentences(self) -> list[str]:
         """Example sentences of the language, for suggestions and for snapping speech."""
         return self.grammar.sentences()
+
+    @cached_property
+    def _snap_index(self) -> SnapIndex:
+        return SnapIndex(self.sentences)
 
     def parse(self, text: str, tree: Tree | None = None) -> Understood:
         """What `text` means, said to a session whose tree is `tree` (names are resolved against it)."""
@@ -194,7 +236,7 @@ class Understanding:
 
     def _snap(self, said: str, tree: Tree | None, failure: ParseFailure) -> Understood:
         """The closest sentences of the grammar to a line that does not parse."""
-        matches = closest(said, self.sentences, SUGGEST_SENTENCE, limit=3)
+        matches = self._snap_index.closest(said, SUGGEST_SENTENCE, limit=3)
         suggestions = [m.text for m in matches]
         if matches and matches[0].score >= ASK_SENTENCE:
             best = matches[0]

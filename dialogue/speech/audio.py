@@ -160,8 +160,9 @@ def espeak(text: str, wav: str | Path, voice: str = "en-us", rate: int | None = 
 def _to_float(raw: bytes, fmt: _Format, path: Path) -> np.ndarray:
     """Samples on the 16-bit scale, whatever their format."""
     if fmt.tag == _FLOAT:
-        data = np.frombuffer(raw, dtype="<f4" if fmt.bits == 32 else "<f8").astype(np.float32)
-        return np.nan_to_num(np.clip(data, -1.0, 1.0), nan=0.0) * 32767
+        data = np.frombuffer(raw, dtype="<f4" if fmt.bits == 32 else "<f8")
+        # clipped before the cast to float32, which a huge 64-bit sample overflows (numpy warned the user)
+        return (np.nan_to_num(np.clip(data, -1.0, 1.0), nan=0.0) * 32767).astype(np.float32)
     width = fmt.bits // 8
     if width == 1:
         return (np.frombuffer(raw, dtype=np.uint8).astype(np.float32) - 128) * 256

@@ -26,9 +26,9 @@ def pcm(path: Path) -> tuple[bytes, int, int]:
         return clip.readframes(clip.getnframes()), clip.getframerate(), clip.getnchannels()
 
 
-def wav(frames: bytes, rate: int, channels: int, *, bits: int = 16, data_size: int | None = None) -> bytes:
+def wav(frames: bytes, rate: int, channels: int, *, bits: int = 16, data_size: int | None = None, tag: int = 1) -> bytes:
     block = channels * bits // 8
-    fmt = struct.pack("<HHIIHH", 1, channels, rate, (rate * block) & 0xFFFFFFFF, block, bits)
+    fmt = struct.pack("<HHIIHH", tag, channels, rate, (rate * block) & 0xFFFFFFFF, block, bits)
     size = len(frames) if data_size is None else data_size
     body = b"WAVE" + b"fmt " + struct.pack("<I", len(fmt)) + fmt + b"data" + struct.pack("<I", size) + frames
     return b"RIFF" + struct.pack("<I", len(body)) + body
@@ -46,6 +46,8 @@ def hostile(tmp_path: Path) -> list[Path]:
         "claims-more": wav(frames[:1001], rate, 1, data_size=0xFFFFFFF0),  # claims 4 GB, holds half a second
         "rate-ffffffff": wav(bytes(4_000_000), 0xFFFFFFFF, 1, data_size=4_000_000),  # took 80 s
         "header-only": wav(b"", rate, 1)[:30],
+        # 64-bit floats far past float32's range: numpy's overflow warning reached the user
+        "float64-huge": wav(struct.pack("<4d", 1e300, -1e300, float("inf"), float("nan")) * 4000, rate, 1, bits=64, tag=3),
     }
     paths = []
     for name, raw in cases.items():
@@ -58,6 +60,7 @@ def hostile(tmp_path: Path) -> list[Path]:
 def clean(result) -> None:
     assert result.returncode in (0, 1), result.stderr
     assert "Traceback" not in result.stderr and "something went wrong" not in result.stderr.lower(), result.stderr
+    assert "Warning" not in result.stderr, result.stderr
 
 
 def test_transcribe_answers_every_file_after_a_cut_or_lying_one(tmp_path):
@@ -66,7 +69,7 @@ def test_transcribe_answers_every_file_after_a_cut_or_lying_one(tmp_path):
     clean(result)
     answers = {a["file"]: a for a in map(json.loads, result.stdout.splitlines())}
     assert list(answers) == [str(p) for p in paths]  # none skipped, in order
-    for name in ("mid-sample", "mid-frame", "claims-more"):  # read to the last whole frame, and heard
+    for name in ("mid-sample", "mid-frame", "claims-more", "float64-huge"):  # read to the last whole frame, and heard
         assert "error" not in answers[str(tmp_path / f"{name}.wav")], answers
     assert "4294967295 Hz" in answers[str(tmp_path / "rate-ffffffff.wav")]["error"]
     assert "error" not in answers[str(AUDIO / "run_it.wav")]

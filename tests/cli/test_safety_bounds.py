@@ -95,25 +95,49 @@ def test_positions_are_whole_numbers_of_at_least_one(understanding, said):
     assert not result.understood and "whole numbers of at least 1" in result.problem
 
 
+def fuzz_lines(understanding, count: int, seed: int = 15) -> list[str]:
+    """Random lines of grammar words and junk; every hundredth one long (50 to 2,000 words)."""
+    rng = random.Random(seed)
+    words = understanding.vocabulary + ["banana", "…", "-1", "4.5", "'\"", "\\", "\x1b[2J", "\ud800", "%s", "🙂"]
+    lines = []
+    for i in range(count):
+        if i % 100 == 0:
+            lines.append(" ".join(rng.choice(words) for _ in range(rng.randint(50, 2000))))
+        else:
+            lines.append("".join(rng.choice([" ", "", ",", "."]) + rng.choice(words) for _ in range(rng.randint(1, 12))))
+    return lines
+
+
 @pytest.mark.slow
 def test_fuzz_10000_random_lines_through_parse_in_process(understanding):
-    rng = random.Random(15)
-    words = understanding.vocabulary + ["banana", "…", "-1", "4.5", "'\"", "\\", "\x1b[2J", "\ud800", "%s", "🙂"]
+    lines = fuzz_lines(understanding, 10_000)
     started, worst = time.process_time(), 0.0
+    for line in lines:  # timed without tracemalloc, which makes the parser about nine times slower
+        result, seconds = cpu(lambda: understanding.parse(line))
+        json.dumps(result.to_json())  # what `btuf parse --json` prints
+        worst = max(worst, seconds)
+    total = time.process_time() - started
+    assert worst < 1.0 and total < 300, (worst, total)
+    # Memory, traced: every long line and every tenth short one again. The peak bounds one line's work;
+    # what is still held at the end would be a memo growing with the lines.
     tracemalloc.start()
     try:
-        for i in range(10_000):
-            if i % 100 == 0:  # now and then a long one
-                line = " ".join(rng.choice(words) for _ in range(rng.randint(50, 2000)))
-            else:
-                line = "".join(rng.choice([" ", "", ",", "."]) + rng.choice(words) for _ in range(rng.randint(1, 12)))
-            _, seconds = cpu(lambda: understanding.parse(line))
-            worst = max(worst, seconds)
-        _, peak = tracemalloc.get_traced_memory()
+        for line in lines[::10]:
+            understanding.parse(line)
+        held, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
-    assert worst < 1.0 and peak < 200e6, (worst, peak)
-    assert time.process_time() - started < 300
+    assert peak < 200e6 and held < 5e6, (peak, held)
+
+
+@pytest.mark.slow
+def test_fuzz_lines_through_the_btuf_parse_command_never_crash_or_hang(understanding):
+    lines = fuzz_lines(understanding, 300, seed=70)[::15]  # 20 lines, two of them long
+    for i, line in enumerate(lines):
+        arg = line.encode("utf-8", "surrogatepass")  # as a shell passes bytes; a lone surrogate is not UTF-8
+        result = subprocess.run([*BTUF, "parse", arg, *(["--json"] if i % 2 else [])], capture_output=True, timeout=120)
+        assert result.returncode in (0, 3), (line[:80], result.returncode, result.stderr[-500:])
+        assert b"Traceback" not in result.stderr and len(result.stdout.splitlines()) >= 1
 
 
 # -- a full disk -------------------------------------------------------------------------------------
@@ -144,16 +168,28 @@ def test_a_full_disk_on_the_picture_write_is_said_and_the_chat_goes_on(tmp_path,
 
 
 def _wav(rng: random.Random) -> bytes:
-    tag = rng.choice([1, 1, 3, 0xFFFE, 0x55, 0])
-    channels = rng.choice([0, 1, 2, 33, 0xFFFF])
-    rate = rng.choice([0, 8000, 16000, 44100, 192001, 0xFFFFFFFF])
-    bits = rng.choice([0, 8, 12, 16, 24, 32, 64])
+    """Most of them plausible (a format BTUF reads, then one lie or a cut): decoding must survive those;
+    the others lie in every field: the header checks must refuse those before allocating."""
+    if rng.random() < 0.6:
+        tag = rng.choice([1, 1, 3, 0xFFFE])
+        channels, rate = rng.choice([1, 1, 2]), rng.choice([8000, 16000, 44100])
+        bits = {1: rng.choice([8, 16, 24, 32]), 3: 32, 0xFFFE: rng.choice([16, 32])}[tag]
+        lie = rng.choice(["none", "none", "none", "rate", "channels", "size"])
+        rate = 0xFFFFFFFF if lie == "rate" else rate
+        channels = 0xFFFF if lie == "channels" else channels
+    else:
+        tag = rng.choice([1, 1, 3, 0xFFFE, 0x55, 0])
+        channels = rng.choice([0, 1, 2, 33, 0xFFFF])
+        rate = rng.choice([0, 8000, 16000, 44100, 192001, 0xFFFFFFFF])
+        bits = rng.choice([0, 8, 12, 16, 24, 32, 64])
+        lie = "size"
     block = max(1, channels * bits // 8) & 0xFFFF
     fmt = struct.pack("<HHIIHH", tag, channels, rate, (rate * block) & 0xFFFFFFFF, block, bits)
     if tag == 0xFFFE:
         fmt += struct.pack("<HHI", 22, bits, 0) + struct.pack("<H", rng.choice([1, 3, 2])) + bytes(14)
-    frames = bytes(rng.getrandbits(8) for _ in range(rng.choice([0, 1, 3, 999, 16000])))
-    size = rng.choice([len(frames), 0xFFFFFFFF, 2_000_000 * 4])
+    # odd sizes end mid-sample or mid-frame; 4 MB behind a rate of 0xFFFFFFFF took 80 s before
+    frames = rng.randbytes(rng.choice([0, 1, 3, 999, 16000, 16001, 64003, 64003, 4_000_000 if rng.random() < 0.1 else 1001]))
+    size = rng.choice([len(frames), 0xFFFFFFFF, 2_000_000 * 4]) if lie == "size" else len(frames)
     body = b"WAVE" + b"fmt " + struct.pack("<I", len(fmt)) + fmt + b"data" + struct.pack("<I", size) + frames
     raw = b"RIFF" + struct.pack("<I", len(body)) + body
     return raw[: rng.randint(0, len(raw))] if rng.random() < 0.3 else raw
@@ -171,6 +207,9 @@ def test_100_hostile_wavs_through_transcribe_never_crash_or_hang(tmp_path):
     result = subprocess.run([*BTUF, "transcribe", *map(str, paths), "--json"], capture_output=True, text=True, timeout=600)
     assert result.returncode in (0, 1), result.stderr
     assert "Traceback" not in result.stderr and "something went wrong" not in result.stderr
+    assert "Warning" not in result.stderr, result.stderr  # numpy's overflow in a cast reached the user once
     answers = [json.loads(line) for line in result.stdout.splitlines()]
     assert [a["file"] for a in answers] == [str(p) for p in paths]  # one answer per file, none skipped
+    heard = [a for a in answers if "error" not in a]
+    assert len(heard) >= 25, len(heard)  # so decoding cut and odd files is tried, not only refusing headers
     assert time.time() - started < 600

@@ -24,6 +24,7 @@ bench: bootstrap
 	$(VENV)/bin/python tests/benchmarks/bench_core.py
 	$(VENV)/bin/python tests/benchmarks/bench_skills.py
 	$(VENV)/bin/python tests/benchmarks/bench_dialogue.py
+	$(VENV)/bin/python tests/benchmarks/bench_parse_bounds.py
 
 bench-speech: bootstrap
 	$(VENV)/bin/python tests/benchmarks/bench_speech.py

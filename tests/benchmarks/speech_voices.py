@@ -75,10 +75,15 @@ class Utterance:
     command: bool  # False for room talk
 
 
-def tuning_commands(grammar, count: int = 30, seed: int = 5) -> list[str]:
-    """Commands of every kind from the grammar's sentences, none of them among the reported ones, at most 10 words."""
+def tuning_commands(grammar, count: int = 30, seed: int = 5, reads=None) -> list[str]:
+    """Commands of every kind from the grammar's sentences, none of them among the reported ones, at most 10 words.
+
+    `reads(text)` says whether the parser understands a sentence on an empty tree: the benchmark can only tell a
+    command heard right from one that is not when the words said parse to something, so the others are left out.
+    """
     reported = set(COMMANDS)
-    pool = [s for s in grammar.sentences(per_command=40, seed=seed) if s not in reported and len(s.split()) <= 10]
+    pool = [s for s in grammar.sentences(per_command=40, seed=seed)
+            if s not in reported and len(s.split()) <= 10 and (reads is None or reads(s))]
     by_kind: dict[str, list[str]] = {}
     for sentence in pool:  # the sample is generated kind by kind, so the first word groups them roughly
         by_kind.setdefault(sentence.split()[0], []).append(sentence)
@@ -131,10 +136,11 @@ def babble_track(speaker: Speaker, kind: str) -> np.ndarray:
     return out
 
 
-def corpus(half: str, grammar, folder: Path) -> tuple[list[Utterance], dict[str, np.ndarray]]:
-    """The utterances of one half (commands, then room talk) and its noises by name ("white", "babble neural", ...)."""
+def corpus(half: str, grammar, folder: Path, reads=None) -> tuple[list[Utterance], dict[str, np.ndarray]]:
+    """The utterances of one half (commands, then room talk) and its noises by name ("white", "babble neural", ...).
+    `reads` as for `tuning_commands`."""
     speaker = Speaker(folder)
-    texts = tuning_commands(grammar) if half == "tuning" else list(COMMANDS)
+    texts = tuning_commands(grammar, reads=reads) if half == "tuning" else list(COMMANDS)
     talk = ROOM_TALK_TUNING if half == "tuning" else OUT_OF_GRAMMAR
     utterances = []
     for voice in VOICES[half]:

@@ -57,7 +57,9 @@ def make_engine(name: str, args, grammar_source: Understanding):
     if name == "whisper":
         from dialogue.speech.whisper_engine import WhisperRecognizer, WhisperSettings
 
-        settings = WhisperSettings(**({"steering": args.whisper_steering} if args.whisper_steering else {}))
+        chosen = {"steering": args.whisper_steering, "nearest_always": args.whisper_nearest_always or None,
+                  "threads": args.whisper_threads}
+        settings = WhisperSettings(**{k: v for k, v in chosen.items() if v is not None})
         thresholds = Thresholds(**({"whisper_context_seconds": args.whisper_context} if args.whisper_context else {}))
         return WhisperRecognizer(grammar_source.grammar, args.whisper_model, settings, thresholds)
     from dialogue.speech.recognition import make_recognizer
@@ -68,11 +70,12 @@ def make_engine(name: str, args, grammar_source: Understanding):
 def worker(args) -> None:
     """Decode the whole corpus with one engine; one JSON object out (rows, ready seconds, peak memory)."""
     lang = understanding()
-    began = time.perf_counter()
+    began, began_cpu = time.perf_counter(), time.process_time()
     engine = make_engine(args.worker, args, lang)
-    ready = time.perf_counter() - began
+    ready, ready_cpu = time.perf_counter() - began, time.process_time() - began_cpu
     with tempfile.TemporaryDirectory(prefix="btuf-voices-") as scratch:
-        utterances, noises = corpus(args.half, lang.grammar, Path(args.cache or scratch))
+        utterances, noises = corpus(args.half, lang.grammar, Path(args.cache or scratch),
+                                    reads=lambda text: bool(lang.parse(text).intents))
     wanted_voices = {"all": ("neural", "espeak"), "neural": ("neural",), "espeak": ("espeak",)}[args.voices]
     conditions = [c for c in CONDITIONS if not args.conditions or c[0] in args.conditions.split(",")]
     rows = []
@@ -90,9 +93,10 @@ def worker(args) -> None:
                           "gap": hypothesis.gap, "adapted": hypothesis.adapted}
             if args.worker == "whisper":
                 row["raw"] = dict(engine.last) if hypothesis.text else None
+                row["cpu"], row["calls"] = engine.last.get("cpu"), engine.last.get("calls")
             rows.append(row)
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    json.dump({"engine": args.worker, "ready_s": ready, "peak_mb": peak, "rows": rows}, sys.stdout, default=str)
+    json.dump({"engine": args.worker, "ready_s": ready, "ready_cpu_s": ready_cpu, "peak_mb": peak, "rows": rows}, sys.stdout, default=str)
 
 
 def right(row) -> bool:
@@ -132,6 +136,10 @@ def summary(rows: list[dict]) -> dict:
            "rtf": round(statistics.median(r["rtf"] for r in rows), 3) if rows else None,
            "p50_ms": round(1000 * percentile([r["latency"] for r in rows], 50)),
            "p95_ms": round(1000 * percentile([r["latency"] for r in rows], 95))}
+    cpu = [r["cpu"] for r in rows if r.get("cpu") is not None]
+    if cpu:  # CPU seconds of the decode itself (time.process_time): what the load on the machine does not change
+        out["cpu_ms"] = f"{round(1000 * percentile(cpu, 50))} / {round(1000 * percentile(cpu, 95))}"
+        out["calls"] = round(statistics.mean(r["calls"] for r in rows if r.get("calls") is not None), 2)
     if talk:
         edit = lambda r: bool({i["intent"] for i in r["intents"]} & EDIT_KINDS)  # noqa: E731
         out["talk_n"] = len(talk)
@@ -141,8 +149,8 @@ def summary(rows: list[dict]) -> dict:
 
 
 def table(results: dict) -> str:
-    lines = ["| engine | voice | condition | n | right | applied right | confirmed | asked again | wrong & applied | room talk asked / applied | RTF | p50 / p95 ms |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| engine | voice | condition | n | right | applied right | confirmed | asked again | wrong & applied | room talk asked / applied | RTF | p50 / p95 ms | CPU ms p50 / p95 | decoder calls |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for engine, data in results.items():
         rows = data["rows"]
         for kind in ("neural", "espeak"):
@@ -153,8 +161,10 @@ def table(results: dict) -> str:
                 s = summary(part)
                 talk = f"{s['talk_asked']}% / {s['talk_applied']}% of {s['talk_n']}" if "talk_n" in s else ""
                 lines.append(f"| {engine} | {kind} | {name} | {s['n']} | {s['right']}% | {s['applied_right']}% | {s['confirmed']}% | "
-                             f"{s['asked_again']}% | {s['wrong_applied']}% | {talk} | {s['rtf']} | {s['p50_ms']} / {s['p95_ms']} |")
-        lines.append(f"| {engine} | ready {data['ready_s']:.2f} s, peak memory {data['peak_mb']:.0f} MB | | | | | | | | | | |")
+                             f"{s['asked_again']}% | {s['wrong_applied']}% | {talk} | {s['rtf']} | {s['p50_ms']} / {s['p95_ms']} | "
+                             f"{s.get('cpu_ms', '')} | {s.get('calls', '')} |")
+        lines.append(f"| {engine} | ready {data['ready_s']:.2f} s ({data.get('ready_cpu_s', float('nan')):.2f} s CPU), peak memory "
+                     f"{data['peak_mb']:.0f} MB | | | | | | | | | | | | |")
     return "\n".join(lines)
 
 
@@ -223,7 +233,10 @@ def main() -> None:
     parser.add_argument("--vosk-model")
     parser.add_argument("--whisper-model")
     parser.add_argument("--whisper-context", type=float)
-    parser.add_argument("--whisper-steering", choices=("constrained", "rescore"))
+    parser.add_argument("--whisper-steering", choices=("constrained", "rescore", "both"))
+    parser.add_argument("--whisper-nearest-always", action="store_true",
+                        help="score the nearest sentences even when the constrained decode needed no correction")
+    parser.add_argument("--whisper-threads", type=int, help="CTranslate2's intra_threads (default 2)")
     parser.add_argument("--conditions", default="")
     parser.add_argument("--voices", choices=("all", "neural", "espeak"), default="all")
     parser.add_argument("--tune", action="store_true")

@@ -44,6 +44,7 @@ class Thresholds:
     whisper_sharpness: float = 1.0  # confidence = exp(sharpness x mean token log-probability) x (1 - no-speech prob.)
     whisper_reject_gap: float = 6.0  # nats the free decode may beat the grammar's sentence by before it is talk
     whisper_no_speech: float = 0.6  # above this no-speech probability nothing was said
+    whisper_overruled: float = 1.0  # confidence times this when the grammar had to overrule the free decoder
 
     # Cleaning (`dialogue.speech.cleaning`).
     over_subtraction: float = 1.5  # how many times the noise spectrum is taken away

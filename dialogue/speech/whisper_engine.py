@@ -101,6 +101,9 @@ class WhisperRecognizer:
         self.thresholds = thresholds
         self.start_tokens = list(self.tokenizer.sot_sequence) + [self.tokenizer.no_timestamps]
         self.eot = self.tokenizer.eot
+        # Whisper ends a sentence with a full stop; on the silence after a short command it may write the command
+        # again after it ("grab the object. Grab the object."), so a stop after a whole command ends it.
+        self.stops = sorted({ids[0] for ids in map(self.tokenizer.encode, (".", "?", "!")) if len(ids) == 1})
         self.grammar = grammar
         self.automaton = WordAutomaton(grammar)
         self.speller = TokenSpeller(self.automaton, self.tokenizer.encode)
@@ -110,6 +113,8 @@ class WhisperRecognizer:
 
     def stream(self, on_partial=None) -> "WhisperStream":
         """Start an utterance: feed it samples as they come; `finish()` decodes it."""
+        if self._sentences is None:  # read while the command is being said, not after it ends (0.14 s)
+            self._sentences = self.grammar.sentences()
         return WhisperStream(self)
 
     def recognise(self, audio: Audio, on_partial=None) -> Hypothesis:
@@ -166,7 +171,7 @@ class WhisperRecognizer:
         best = order[0]
         total, count = sentence_scores[best]
         gap = free_score - total
-        confidence = whisper_confidence(total, count, no_speech, gap, self.thresholds)
+        confidence = whisper_confidence(total, count, no_speech, gap, self.thresholds, corrected)
         if not self.automaton.contains(texts[best]):  # never happens by construction; never let it through either
             return Hypothesis("", 0.0)
         text = " ".join(texts[best])
@@ -204,14 +209,18 @@ class WhisperRecognizer:
                 break  # the decoder stopped at its length limit: nothing new to follow, so the loop must end
             rows = rows - _logsumexp(rows)
             if free is None:
-                free_ids = [ahead]
-                steps = ahead + [self.eot]
-                free = (sum(float(rows[i, t]) for i, t in enumerate(steps) if i < len(rows)), float(result.no_speech_prob))
+                said = next((i for i, t in enumerate(ahead) if t in self.stops), len(ahead))  # its first sentence
+                free_ids = [ahead[:said]]
+                free = (sum(float(rows[i, t]) for i, t in enumerate(ahead[:said]) if i < len(rows))
+                        + (self._ending(rows[said]) if said < len(rows) else 0.0), float(result.no_speech_prob))
             for step, row in enumerate(rows):
                 token = ahead[step] if step < len(ahead) else self.eot
                 allowed, may_end = self.speller.allowed(point), self.speller.may_end(point)
                 if may_end:
-                    ends.setdefault(self.speller.words(point), (total + float(row[self.eot]), len(prefix) + 1))
+                    ends.setdefault(self.speller.words(point), (total + self._ending(row), len(prefix) + 1))
+                    if token in self.stops:  # a full stop after a whole command: what follows is Whisper going on
+                        total += self._ending(row)
+                        return finish(self.speller.words(point))
                 if not (token in allowed or (token == self.eot and may_end)):
                     token = self._best_allowed(row, allowed, may_end)
                     if token is None:
@@ -226,6 +235,10 @@ class WhisperRecognizer:
                     corrections += 1
                     break  # a correction: the decoder runs on from it
         return finish(self.speller.words(point))
+
+    def _ending(self, row: np.ndarray) -> float:
+        """The log-probability that the sentence ends at this step: end of text, or a full stop first."""
+        return float(np.logaddexp.reduce(row[[self.eot, *self.stops]]))
 
     def _best_allowed(self, row: np.ndarray, allowed: dict, may_end: bool) -> int | None:
         options = list(allowed) + ([self.eot] if may_end else [])
@@ -247,9 +260,9 @@ class WhisperRecognizer:
         for ids, result in zip(sequences, results):
             rows = np.asarray(result.logits[0], dtype=np.float64)
             logp = rows - _logsumexp(rows)
-            targets = ids + [self.eot]
-            total = sum(float(logp[i, t]) for i, t in enumerate(targets) if i < len(logp))
-            out.append((total, len(targets)))
+            total = sum(float(logp[i, t]) for i, t in enumerate(ids) if i < len(logp))
+            total += self._ending(logp[len(ids)]) if len(ids) < len(logp) else 0.0
+            out.append((total, len(ids) + 1))
         return out
 
     def _nearest(self, free_ids: list[list[int]]) -> list[tuple[str, ...]]:
@@ -272,12 +285,14 @@ class WhisperRecognizer:
         return list(dict.fromkeys(found))
 
 
-def whisper_confidence(score: float, tokens: int, no_speech: float, gap: float, t: Thresholds) -> float:
-    """exp(sharpness x mean token log-probability) x (1 - no-speech probability); 0 when the free decode beat the
-    grammar's sentence by more than the rejection gap (nats): the free decoder heard words the grammar does not say."""
+def whisper_confidence(score: float, tokens: int, no_speech: float, gap: float, t: Thresholds, corrected: bool = True) -> float:
+    """exp(sharpness x mean token log-probability) x (1 - no-speech probability), times `whisper_overruled` when the
+    grammar had to overrule the free decoder (`corrected`); 0 when the free decode beat the grammar's sentence by more
+    than the rejection gap (nats): the free decoder heard words the grammar does not say."""
     if gap > t.whisper_reject_gap or no_speech > t.whisper_no_speech:
         return 0.0
-    return math.exp(t.whisper_sharpness * score / max(tokens, 1)) * (1.0 - no_speech)
+    return (math.exp(t.whisper_sharpness * score / max(tokens, 1)) * (1.0 - no_speech)
+            * (t.whisper_overruled if corrected else 1.0))
 
 
 def _unrepeated(words: tuple[str, ...], contains) -> tuple[str, ...]:

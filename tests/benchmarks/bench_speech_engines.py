@@ -53,11 +53,22 @@ def understanding() -> Understanding:
     return Understanding(load_registry(plugins=False), ["pick and place"])
 
 
+def sayable(lang: Understanding):
+    """Whether a tuning sentence can be told right from wrong and said to a recogniser: the parser reads it on an empty
+    tree (else the benchmark would want no intents of a right command), and it is a sentence of the speech grammar,
+    which leaves out the joiners and politeness ("after that reach for the object") as both recognisers do."""
+    from dialogue.speech.grammar_steering import WordAutomaton
+
+    automaton = WordAutomaton(lang.grammar)
+    return lambda text: bool(lang.parse(text).intents) and automaton.contains(text.split())
+
+
 def make_engine(name: str, args, grammar_source: Understanding):
     if name == "whisper":
         from dialogue.speech.whisper_engine import WhisperRecognizer, WhisperSettings
 
         chosen = {"steering": args.whisper_steering, "nearest_always": args.whisper_nearest_always or None,
+                  "corrections": args.whisper_corrections,
                   "threads": args.whisper_threads}
         settings = WhisperSettings(**{k: v for k, v in chosen.items() if v is not None})
         thresholds = Thresholds(**({"whisper_context_seconds": args.whisper_context} if args.whisper_context else {}))
@@ -74,8 +85,7 @@ def worker(args) -> None:
     engine = make_engine(args.worker, args, lang)
     ready, ready_cpu = time.perf_counter() - began, time.process_time() - began_cpu
     with tempfile.TemporaryDirectory(prefix="btuf-voices-") as scratch:
-        utterances, noises = corpus(args.half, lang.grammar, Path(args.cache or scratch),
-                                    reads=lambda text: bool(lang.parse(text).intents))
+        utterances, noises = corpus(args.half, lang.grammar, Path(args.cache or scratch), reads=sayable(lang))
     wanted_voices = {"all": ("neural", "espeak"), "neural": ("neural",), "espeak": ("espeak",)}[args.voices]
     conditions = [c for c in CONDITIONS if not args.conditions or c[0] in args.conditions.split(",")]
     rows = []
@@ -114,7 +124,7 @@ def redecide(rows: list[dict], lang: Understanding, t: Thresholds) -> list[dict]
             out.append(row)
             continue
         raw = row.get("raw")
-        confidence = (whisper_confidence(raw["score"], raw["tokens"], raw["no_speech"], raw["gap"], t) if raw
+        confidence = (whisper_confidence(raw["score"], raw["tokens"], raw["no_speech"], raw["gap"], t, raw.get("corrected", True)) if raw
                       else hyp["confidence"])
         heard = decide(Hypothesis(hyp["text"], confidence, fit=hyp["fit"], gap=hyp["gap"], adapted=hyp["adapted"]), lang,
                        thresholds=t)
@@ -174,39 +184,58 @@ def worst_wrong_applied(rows: list[dict]) -> float:
     return max(summary([r for r in rows if (r["condition"], r["kind"]) == p])["wrong_applied"] for p in parts)
 
 
+class Remembered:
+    """An Understanding whose parses on an empty tree are remembered: deciding again under other thresholds parses the
+    same words every time, and the grids below decide the same rows some hundred times."""
+
+    def __init__(self, lang: Understanding) -> None:
+        self._lang, self._parses = lang, {}
+
+    def parse(self, text, tree=None):
+        if tree is not None:
+            return self._lang.parse(text, tree)
+        if text not in self._parses:
+            self._parses[text] = self._lang.parse(text)
+        return self._parses[text]
+
+    def __getattr__(self, name):
+        return getattr(self._lang, name)
+
+
 def tune(results: dict, lang: Understanding) -> Thresholds:
-    """Thresholds chosen on the tuning half: the shared apply / high levels that keep PocketSphinx's wrong-and-applied
-    at most 1% in every condition and kind of voice, then Whisper's sharpness and rejection gap under them; among those
-    that also keep room talk never applied and asked at most 5%, the one that applies the most right commands."""
+    """Thresholds chosen on the tuning half: the shared apply / high levels (and PocketSphinx's fit floor) that keep
+    PocketSphinx's wrong-and-applied at most 1% in every condition and kind of voice, then Whisper's sharpness, its
+    factor for an overruled decode and its rejection gap under them; among those that also keep room talk never
+    applied and asked at most 5%, the one that applies the most right commands (if none keeps to all that, the one
+    with the lowest worst wrong-and-applied)."""
+    lang = Remembered(lang)
+
     def fits(rows, t):
         decided = redecide(rows, lang, t)
-        s = summary(decided)
-        ok = worst_wrong_applied(decided) <= 1.0 and s.get("talk_applied", 0) == 0 and s.get("talk_asked", 0) <= 5.0
-        return (ok, s["applied_right"], s["right"]), s, worst_wrong_applied(decided)
+        s, worst = summary(decided), worst_wrong_applied(decided)
+        ok = worst <= 1.0 and s.get("talk_applied", 0) == 0 and s.get("talk_asked", 0) <= 5.0
+        return ((True, s["applied_right"], s["right"]) if ok else (False, -worst, s["applied_right"])), s, worst
 
-    base, best = Thresholds(), None
+    def search(engine, grid):
+        best = None
+        for t in grid:
+            key, s, worst = fits(results[engine]["rows"], t)
+            print(f"{engine} {changed(t)}: right {s['right']}% applied right {s['applied_right']}% "
+                  f"worst wrong&applied {worst}% talk {s.get('talk_asked')}/{s.get('talk_applied')}", file=sys.stderr)
+            if best is None or key > best[0]:
+                best = (key, t)
+        return best[1]
+
+    base = Thresholds()
     if "pocketsphinx" in results:
-        for apply in (0.55, 0.65, 0.75, 0.85, 0.9, 0.95):
-            for high in (0.85, 0.9, 0.95, 0.98):
-                if high < apply:
-                    continue
-                t = dataclasses.replace(base, apply=apply, high=high)
-                key, s, worst = fits(results["pocketsphinx"]["rows"], t)
-                print(f"pocketsphinx apply {apply} high {high}: right {s['right']}% applied right {s['applied_right']}% "
-                      f"worst wrong&applied {worst}% talk {s.get('talk_asked')}/{s.get('talk_applied')}", file=sys.stderr)
-                if best is None or key > best[0]:
-                    best = (key, t)
-        base, best = best[1], None
+        base = search("pocketsphinx", [dataclasses.replace(base, apply=apply, high=high, fit_floor=floor)
+                                       for apply in (0.55, 0.65, 0.75, 0.85, 0.9, 0.95) for high in (0.85, 0.9, 0.95, 0.98)
+                                       for floor in (0.2, 0.25, 0.3) if high >= apply])
     if "whisper" in results:
-        for sharpness in (0.25, 0.5, 0.75, 1.0, 1.5):
-            for gap in (1.0, 2.0, 3.0, 4.0, 6.0):
-                t = dataclasses.replace(base, whisper_sharpness=sharpness, whisper_reject_gap=gap)
-                key, s, worst = fits(results["whisper"]["rows"], t)
-                print(f"whisper sharpness {sharpness} gap {gap}: right {s['right']}% applied right {s['applied_right']}% "
-                      f"worst wrong&applied {worst}% talk {s.get('talk_asked')}/{s.get('talk_applied')}", file=sys.stderr)
-                if best is None or key > best[0]:
-                    best = (key, t)
-        base = best[1]
+        base = search("whisper", [dataclasses.replace(base, whisper_sharpness=sharpness, whisper_reject_gap=gap,
+                                                      whisper_overruled=overruled)
+                                  for sharpness in (0.0, 0.05, 0.1, 0.25, 0.5, 1.0) for gap in (1.0, 2.0, 3.0, 4.0, 6.0)
+                                  for overruled in (0.3, 0.5, 0.7, 1.0)])
     return base
 
 
@@ -236,6 +265,7 @@ def main() -> None:
     parser.add_argument("--whisper-steering", choices=("constrained", "rescore", "both"))
     parser.add_argument("--whisper-nearest-always", action="store_true",
                         help="score the nearest sentences even when the constrained decode needed no correction")
+    parser.add_argument("--whisper-corrections", type=int, help="tokens the constrained decode may overrule (default 4)")
     parser.add_argument("--whisper-threads", type=int, help="CTranslate2's intra_threads (default 2)")
     parser.add_argument("--conditions", default="")
     parser.add_argument("--voices", choices=("all", "neural", "espeak"), default="all")

@@ -141,3 +141,40 @@ def test_a_folder_ctranslate2_cannot_load_is_said(tmp_path, understanding):
     (tmp_path / "model.bin").write_bytes(b"\0" * 64)
     with pytest.raises(RecognitionError, match="CTranslate2 can load"):
         WhisperRecognizer(understanding.grammar, tmp_path)
+
+
+class _Said:
+    """A stand-in for CTranslate2's decoder that always writes `text`: each step's row puts its token first."""
+
+    def __init__(self, whisper, text: str) -> None:
+        self.real, self.tokens, self.eot, self.calls = whisper.model, whisper.tokenizer.encode(text), whisper.eot, 0
+
+    def __getattr__(self, name):
+        return getattr(self.real, name)
+
+    def generate(self, encoded, prompts, **options):
+        from types import SimpleNamespace
+
+        self.calls += 1
+        out = []
+        for prompt in prompts:
+            steps = self.tokens + [self.eot]
+            rows = np.full((len(steps), 51864), -20.0, dtype=np.float32)
+            rows[np.arange(len(steps)), steps] = 0.0
+            out.append(SimpleNamespace(sequences_ids=[self.tokens], logits=[rows], no_speech_prob=0.01))
+        return out
+
+
+def test_a_command_said_again_after_a_full_stop_is_the_command_once(whisper, monkeypatch):
+    said = _Said(whisper, " Grab the object. Grab the object. Grab the")
+    monkeypatch.setattr(whisper, "model", said)
+    heard = whisper.decode(read_wav(AUDIO / "neural_undo.wav").samples)
+    assert heard.text == "grab the object"
+    assert whisper.last["corrected"] is False and whisper.last["gap"] == 0.0
+
+
+def test_a_command_the_free_decoder_hears_as_a_sentence_takes_one_decoder_call(whisper, monkeypatch):
+    said = _Said(whisper, " Add lift object.")
+    monkeypatch.setattr(whisper, "model", said)
+    assert whisper.decode(read_wav(AUDIO / "neural_undo.wav").samples).text == "add lift object"
+    assert said.calls == 1 and whisper.last["calls"] == 1

@@ -132,6 +132,32 @@ class WordAutomaton:
         return self.accepts(states)
 
 
+    def one_word_away(self, words: Sequence[str]) -> list[tuple[str, ...]]:
+        """The sentences that are `words` with one word left out or put in another's place ("remove tap three" ->
+        "remove step three"): what a decoder that misheard one word meant, when it was a command at all."""
+        found: list[tuple[str, ...]] = []
+        words = tuple(words)
+        for i in range(len(words)):
+            if self.contains(words[:i] + words[i + 1:]):
+                found.append(words[:i] + words[i + 1:])
+        states = self.start
+        for i, heard in enumerate(words):
+            for word, after in self.next_words(states).items():
+                if word != heard and self._accepts_from(after, words[i + 1:]):
+                    found.append(words[:i] + (word,) + words[i + 1:])
+            states = self.next_words(states).get(heard)
+            if states is None:
+                break  # past a word the grammar cannot say here, only this one could have been replaced
+        return found
+
+    def _accepts_from(self, states: frozenset[int], words: Sequence[str]) -> bool:
+        for word in words:
+            states = self.next_words(states).get(word)
+            if states is None:
+                return False
+        return self.accepts(states)
+
+
 def _phrases(slot) -> list[str]:
     if isinstance(slot, (Slot, FreeSlot, NumberSlot)):
         return slot.sentences()

@@ -66,6 +66,7 @@ class WhisperSettings:
     corrections: int = 4  # constrained decoding gives up after this many tokens it had to overrule
     beam: int = 4  # the free beam and N-best for "rescore"
     nearest: int = 6  # grammar sentences nearest by text scored beside the N-best ("rescore", and "both" after a correction)
+    one_word: int = 3  # ...and this many of the sentences one word away from the free decode (a misheard word)
     # "both": score the nearest sentences only when the constrained decode had to overrule the free decoder. When it
     # did not, the free decode is itself a sentence of the grammar, and that pass (a batch that re-reads the encoder
     # output once per sentence) was half a command's CPU for nothing (docs/tuning_whisper.md).
@@ -279,7 +280,11 @@ class WhisperRecognizer:
             words = tuple(_spelled(w) for w in words)
             if self.automaton.contains(words):
                 found.append(words)
-            for sentence, _score, _i in process.extract(" ".join(words), self._sentences, scorer=fuzz.ratio,
+            heard = " ".join(words)
+            # a word misheard: the grammar's sentences one word away, the likeliest by how they are written
+            edits = sorted(self.automaton.one_word_away(words), key=lambda s: -fuzz.ratio(heard, " ".join(s)))
+            found += edits[:self.settings.one_word]
+            for sentence, _score, _i in process.extract(heard, self._sentences, scorer=fuzz.ratio,
                                                        limit=self.settings.nearest):
                 found.append(tuple(sentence.split()))
         return list(dict.fromkeys(found))

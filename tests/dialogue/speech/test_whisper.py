@@ -178,3 +178,12 @@ def test_a_command_the_free_decoder_hears_as_a_sentence_takes_one_decoder_call(w
     monkeypatch.setattr(whisper, "model", said)
     assert whisper.decode(read_wav(AUDIO / "neural_undo.wav").samples).text == "add lift object"
     assert said.calls == 1 and whisper.last["calls"] == 1
+
+
+def test_sentences_one_word_away_are_sentences_of_the_grammar(understanding):
+    automaton = WordAutomaton(understanding.grammar)
+    away = automaton.one_word_away("remove tap three".split())
+    assert ("remove", "step", "three") in away
+    assert all(automaton.contains(s) for s in away)
+    assert ("add", "lift", "object") in automaton.one_word_away("add lift the object".split())  # a word too many
+    assert automaton.one_word_away("could you pass me the newspaper".split()) == []

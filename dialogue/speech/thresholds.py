@@ -40,7 +40,7 @@ class Thresholds:
     phone_loop_weight: float = 2.0  # the phone loop's language weight: free phones, lightly held by the bigram
 
     # Whisper (`dialogue.speech.whisper_engine`), chosen on the tuning half of bench_speech_engines (docs/tuning_whisper.md).
-    whisper_context_seconds: float = 5.0  # log-mels padded to at least this; longer utterances get their length + 0.5 s
+    whisper_context_seconds: float = 3.0  # log-mels padded to at least this (2 s lost babble commands); longer: length + 0.5 s
     whisper_sharpness: float = 1.0  # confidence = exp(sharpness x mean token log-probability) x (1 - no-speech prob.)
     whisper_reject_gap: float = 6.0  # nats the free decode may beat the grammar's sentence by before it is talk
     whisper_no_speech: float = 0.6  # above this no-speech probability nothing was said

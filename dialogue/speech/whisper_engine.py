@@ -63,7 +63,9 @@ class WhisperSettings:
     """How the Whisper recogniser decodes (the tuned numbers that score are `Thresholds.whisper_*`)."""
 
     steering: str = "both"  # "constrained", "rescore", or "both" (the constrained decode scored beside the nearest sentences)
-    corrections: int = 4  # constrained decoding gives up after this many tokens it had to overrule
+    # constrained decoding gives up after this many overruled tokens and leaves it to the nearest pass: past one, the
+    # greedy path was a garden path (0 of 23 right after four on the tuning half) at a decoder call each
+    corrections: int = 1
     beam: int = 4  # the free beam and N-best for "rescore"
     nearest: int = 6  # grammar sentences nearest by text scored beside the N-best ("rescore", and "both" after a correction)
     one_word: int = 3  # ...and this many of the sentences one word away from the free decode (a misheard word)

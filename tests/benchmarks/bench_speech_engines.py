@@ -234,7 +234,7 @@ def tune(results: dict, lang: Understanding) -> Thresholds:
     if "whisper" in results:
         base = search("whisper", [dataclasses.replace(base, whisper_sharpness=sharpness, whisper_reject_gap=gap,
                                                       whisper_overruled=overruled)
-                                  for sharpness in (0.0, 0.05, 0.1, 0.25, 0.5, 1.0) for gap in (1.0, 2.0, 3.0, 4.0, 6.0)
+                                  for sharpness in (0.0, 0.05, 0.1, 0.25, 0.5, 1.0) for gap in (2.0, 4.0, 6.0, 8.0, 10.0, 12.0)
                                   for overruled in (0.3, 0.5, 0.7, 1.0)])
     return base
 

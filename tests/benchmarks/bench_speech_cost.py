@@ -1,7 +1,7 @@
 """What a Whisper command costs, in CPU seconds, and what the recogniser's start costs, part by part.
 
     .venv/bin/python tests/benchmarks/bench_speech_cost.py [--count 40] [--threads 1] [--cache /tmp/voices]
-        [--contexts 2,3,5,10] [--corrections 1,4] [--half tuning]
+        [--variants 2:1,3:1,5:1,10:1,5:4:always] [--half tuning]
 
 The machine is shared, so wall time says little: this measures `time.process_time`
 (CPU seconds of this process, CTranslate2's threads included, with
@@ -15,7 +15,6 @@ neural voice, half clean and half in babble at 10 dB. Asserts nothing.
 from __future__ import annotations
 
 import argparse
-import itertools
 import statistics
 import sys
 import tempfile
@@ -74,9 +73,9 @@ def main() -> None:
     parser.add_argument("--count", type=int, default=40)
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--half", default="tuning")
-    parser.add_argument("--contexts", default="2,3,5,10")
-    parser.add_argument("--corrections", default="4")
-    parser.add_argument("--nearest-always", action="store_true", help="also the variant that always scores the nearest")
+    parser.add_argument("--variants", default="2:1,3:1,5:1,10:1,3:1:3,5:4:always",
+                        help="context seconds:corrections[:nearest sentences][:always], comma separated; "
+                             "5:4:always is how it decoded before the cost was looked at")
     parser.add_argument("--cache")
     args = parser.parse_args()
     lang = understanding()
@@ -92,15 +91,17 @@ def main() -> None:
     clips = [trim_to_speech(Audio(noisy(u, *(("babble", 10) if i % 2 else (None, None)), noises, rng), RATE, 1)).samples
              for i, u in enumerate(commands)]
     variants = {}
-    for context, corrections, always in itertools.product(
-            [float(c) for c in args.contexts.split(",")], [int(c) for c in args.corrections.split(",")],
-            [False, True] if args.nearest_always else [False]):
+    for spec in args.variants.split(","):
+        parts = spec.split(":")
+        context, corrections = float(parts[0]), int(parts[1])
+        nearest = int(parts[2]) if len(parts) > 2 and parts[2].isdigit() else WhisperSettings.nearest
+        always = parts[-1] == "always"
         engine = WhisperRecognizer(lang.grammar, settings=WhisperSettings(corrections=corrections, nearest_always=always,
-                                                                          threads=args.threads),
+                                                                          nearest=nearest, threads=args.threads),
                                    thresholds=Thresholds(whisper_context_seconds=context))
         engine.stream()
         engine.decode(clips[0])  # the first call allocates; not a command's cost
-        variants[f"context {context:g} s, corrections {corrections}" + (", nearest always" if always else "")] = engine
+        variants[f"context {context:g} s, corrections {corrections}, nearest {nearest}" + (", nearest always" if always else "")] = engine
     measured = {name: [] for name in variants}
     for clip in clips:
         for name, engine in variants.items():

@@ -102,7 +102,10 @@ def decide(hypothesis: Hypothesis, understanding: Understanding, tree: Tree | No
 
 
 def _sure_enough(hypothesis: Hypothesis, confidence: float, destructive: bool, as_heard: bool, t: Thresholds) -> bool:
-    """Apply without asking? For an adapted model, also when the words heard (not a guess from them) fit the sound."""
+    """Apply without asking? For an adapted model, also when the words heard (not a guess from them) fit the sound.
+    A destructive command is never applied on a guess: only as the recogniser heard it, never as snapped."""
+    if destructive and not as_heard:
+        return False
     if not hypothesis.adapted:
         return confidence >= (t.high if destructive else t.apply)
     if confidence >= (t.high if destructive else t.adapted_apply):

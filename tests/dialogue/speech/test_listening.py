@@ -100,6 +100,14 @@ def test_words_outside_the_grammar_are_snapped_to_it(understanding):
     assert heard.confidence < 0.9  # snapping costs confidence
 
 
+def test_a_destructive_command_is_never_applied_on_a_guess(understanding):
+    sure = Thresholds(high=0.5, apply=0.5)  # however sure the recogniser was of the words it misspelt
+    guessed = decide(Hypothesis("remove stepp three", 0.999), understanding, thresholds=sure)
+    assert guessed.text == "remove step three" and guessed.decision == "confirm"
+    assert decide(Hypothesis("remove step three", 0.999), understanding, thresholds=sure).decision == "apply"
+    assert decide(Hypothesis("add reech object", 0.999), understanding, thresholds=sure).decision == "apply"
+
+
 def manager(tmp_path):
     skills = ScriptedSkills()
     return DialogueManager(skills.registry(), tmp_path / "s", store=TreeStore(tmp_path / "store"),

@@ -91,7 +91,7 @@ def decide(hypothesis: Hypothesis, understanding: Understanding, tree: Tree | No
     confidence = hypothesis.confidence * snapped * parsed.confidence
     destructive = any(is_destructive(intent) for intent in parsed.intents)
     if all(is_answer(intent) for intent in parsed.intents):
-        decision = "apply" if confidence >= t.confirm else "repeat"  # an answer is not asked about again
+        decision = "apply" if confidence >= t.answer else "repeat"  # an answer is not asked about again
     elif _sure_enough(hypothesis, confidence, destructive, as_heard=text == hypothesis.text, t=t):
         decision = "apply"
     elif confidence >= t.confirm:

@@ -23,6 +23,7 @@ class Thresholds:
     high: float = 0.85  # destructive commands (remove, move, load, new) are applied without asking only above this
     apply: float = 0.55  # other commands are applied without asking at or above this
     confirm: float = 0.05  # below this the command is asked again, never confirmed
+    answer: float = 0.05  # an answer (yes, no, okay) is taken at or above this, else asked again (never confirmed)
     snap: int = 75  # how close (rapidfuzz ratio) misheard words must be to a grammar sentence to be snapped to it
     fit_floor: float = 0.20  # words fitting the free phones worse than this are talk in the room...
     sure: float = 0.5  # ...unless the recogniser was at least this sure

@@ -204,9 +204,10 @@ class Remembered:
 
 def tune(results: dict, lang: Understanding) -> Thresholds:
     """Thresholds chosen on the tuning half: the shared apply / high levels (and PocketSphinx's fit floor) that keep
-    PocketSphinx's wrong-and-applied at most 1% in every condition and kind of voice, then Whisper's sharpness, its
-    factor for an overruled decode and its rejection gap under them; among those that also keep room talk never
-    applied and asked at most 5%, the one that applies the most right commands (if none keeps to all that, the one
+    PocketSphinx's wrong-and-applied at most 1% in every condition and kind of voice, with the level an answer is
+    taken at; then Whisper's sharpness, its factor for an overruled decode, its rejection gap and (no lower) the
+    answer level under them; among those that also keep room talk never
+    applied and asked at most 5%, the one that hears the most commands right, then applies the most (if none keeps to all that, the one
     with the lowest worst wrong-and-applied)."""
     lang = Remembered(lang)
 
@@ -214,7 +215,7 @@ def tune(results: dict, lang: Understanding) -> Thresholds:
         decided = redecide(rows, lang, t)
         s, worst = summary(decided), worst_wrong_applied(decided)
         ok = worst <= 1.0 and s.get("talk_applied", 0) == 0 and s.get("talk_asked", 0) <= 5.0
-        return ((True, s["applied_right"], s["right"]) if ok else (False, -worst, s["applied_right"])), s, worst
+        return ((True, s["right"], s["applied_right"]) if ok else (False, -worst, s["right"])), s, worst
 
     def search(engine, grid):
         best = None
@@ -228,14 +229,15 @@ def tune(results: dict, lang: Understanding) -> Thresholds:
 
     base = Thresholds()
     if "pocketsphinx" in results:
-        base = search("pocketsphinx", [dataclasses.replace(base, apply=apply, high=high, fit_floor=floor)
+        base = search("pocketsphinx", [dataclasses.replace(base, apply=apply, high=high, fit_floor=floor, answer=answer)
                                        for apply in (0.55, 0.65, 0.75, 0.85, 0.9, 0.95) for high in (0.85, 0.9, 0.95, 0.98)
-                                       for floor in (0.2, 0.25, 0.3) if high >= apply])
+                                       for floor in (0.2, 0.25, 0.3) for answer in (0.05, 0.1, 0.2, 0.3) if high >= apply])
     if "whisper" in results:
         base = search("whisper", [dataclasses.replace(base, whisper_sharpness=sharpness, whisper_reject_gap=gap,
-                                                      whisper_overruled=overruled)
-                                  for sharpness in (0.0, 0.05, 0.1, 0.25, 0.5, 1.0) for gap in (2.0, 4.0, 6.0, 8.0, 10.0, 12.0)
-                                  for overruled in (0.3, 0.5, 0.7, 1.0)])
+                                                      whisper_overruled=overruled, answer=answer)
+                                  for sharpness in (0.0, 0.1, 0.25, 0.5, 1.0) for gap in (4.0, 6.0, 8.0, 10.0, 12.0)
+                                  for overruled in (0.3, 0.5, 0.7, 1.0)
+                                  for answer in (0.05, 0.1, 0.2, 0.3, 0.5) if answer >= base.answer])
     return base
 
 

@@ -129,3 +129,14 @@ def test_a_sentence_said_again_is_the_sentence_once():
     # a repeat the grammar means ("add a and a") is kept: its half is not a sentence
     assert _unrepeated(("add", "lift", "object", "and", "lift", "object"), contains) == ("add", "lift", "object", "and", "lift", "object")
     assert _unrepeated(("grab", "the", "object", "grab"), contains) == ("grab", "the", "object", "grab")
+
+
+def test_an_overruled_decode_is_less_sure_and_a_far_better_free_decode_is_talk():
+    from dialogue.speech.thresholds import Thresholds
+    from dialogue.speech.whisper_engine import whisper_confidence
+
+    t = Thresholds(whisper_overruled=0.5, whisper_reject_gap=6.0)
+    heard = whisper_confidence(-2.0, 4, 0.1, 0.0, t, corrected=False)
+    assert whisper_confidence(-2.0, 4, 0.1, 0.0, t, corrected=True) == pytest.approx(heard * 0.5)
+    assert whisper_confidence(-2.0, 4, 0.1, 6.5, t) == 0.0
+    assert whisper_confidence(-2.0, 4, 0.9, 0.0, t) == 0.0  # no speech

@@ -20,14 +20,17 @@ class Thresholds:
     """The numbers that turn sound into a decision; see docs/tuning.md for how each was chosen."""
 
     # Deciding on a hypothesis (`dialogue.speech.listening.decide`).
-    high: float = 0.85  # destructive commands (remove, move, load, new) are applied without asking only above this
-    apply: float = 0.55  # other commands are applied without asking at or above this
+    # destructive commands (remove, move, load, new) are applied without asking only above this: the tuning chose 0.85,
+    # as high as `apply`, and it is kept above it so that they need more than other commands (docs/tuning_whisper.md)
+    high: float = 0.9
+    apply: float = 0.85  # other commands are applied without asking at or above this (0.55 applied 3-7% wrong on new voices)
     confirm: float = 0.05  # below this the command is asked again, never confirmed
     # an answer (yes, no, okay) is taken at or above this, else asked again (never confirmed): Whisper heard espeak-ng's
-    # "done when object is reached" as "no" at 0.06-0.10 (tuning half, docs/tuning_whisper.md)
-    answer: float = 0.5
+    # "done when object is reached" as "no" at 0.06-0.10, PocketSphinx "emergency stop" as "affirmative" at 0.51-0.55
+    # (the engines benchmark's tuning half, docs/tuning_whisper.md)
+    answer: float = 0.6
     snap: int = 75  # how close (rapidfuzz ratio) misheard words must be to a grammar sentence to be snapped to it
-    fit_floor: float = 0.20  # words fitting the free phones worse than this are talk in the room...
+    fit_floor: float = 0.25  # words fitting the free phones worse than this are talk in the room...
     sure: float = 0.5  # ...unless the recogniser was at least this sure
     adapted_gap_ceiling: float = 0.32  # an adapted model's words this far behind free phones are talk too...
     adapted_sure: float = 0.6  # ...unless it was at least this sure (it hears room talk's phones better as well)
@@ -44,10 +47,10 @@ class Thresholds:
 
     # Whisper (`dialogue.speech.whisper_engine`), chosen on the tuning half of bench_speech_engines (docs/tuning_whisper.md).
     whisper_context_seconds: float = 3.0  # log-mels padded to at least this (2 s lost babble commands); longer: length + 0.5 s
-    whisper_sharpness: float = 0.5  # confidence = exp(sharpness x mean token log-probability) x (1 - no-speech prob.)
+    whisper_sharpness: float = 0.25  # confidence = exp(sharpness x mean token log-probability) x (1 - no-speech prob.)
     whisper_reject_gap: float = 12.0  # nats the free decode may beat the grammar's sentence by before it is talk
     whisper_no_speech: float = 0.6  # above this no-speech probability nothing was said
-    whisper_overruled: float = 0.7  # confidence times this when the grammar had to overrule the free decoder
+    whisper_overruled: float = 0.5  # confidence times this when the grammar had to overrule the free decoder
 
     # Cleaning (`dialogue.speech.cleaning`).
     over_subtraction: float = 1.5  # how many times the noise spectrum is taken away

@@ -231,13 +231,13 @@ def tune(results: dict, lang: Understanding) -> Thresholds:
     if "pocketsphinx" in results:
         base = search("pocketsphinx", [dataclasses.replace(base, apply=apply, high=high, fit_floor=floor, answer=answer)
                                        for apply in (0.55, 0.65, 0.75, 0.85, 0.9, 0.95) for high in (0.85, 0.9, 0.95, 0.98)
-                                       for floor in (0.2, 0.25, 0.3) for answer in (0.05, 0.1, 0.2, 0.3) if high >= apply])
+                                       for floor in (0.2, 0.25, 0.3) for answer in (0.05, 0.2, 0.5, 0.6, 0.7, 0.8) if high >= apply])
     if "whisper" in results:
         base = search("whisper", [dataclasses.replace(base, whisper_sharpness=sharpness, whisper_reject_gap=gap,
                                                       whisper_overruled=overruled, answer=answer)
                                   for sharpness in (0.0, 0.1, 0.25, 0.5, 1.0) for gap in (4.0, 6.0, 8.0, 10.0, 12.0)
                                   for overruled in (0.3, 0.5, 0.7, 1.0)
-                                  for answer in (0.05, 0.1, 0.2, 0.3, 0.5) if answer >= base.answer])
+                                  for answer in (0.05, 0.2, 0.5, 0.6, 0.7, 0.8) if answer >= base.answer])
     return base
 
 

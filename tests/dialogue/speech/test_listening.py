@@ -88,8 +88,8 @@ def test_an_adapted_model_applies_words_that_fit_the_sound_without_asking(unders
     assert decision("remove step three", between) == "confirm"  # destructive: a closer fit is needed
     assert decision("remove step three", T.adapted_high_gap) == "apply"
     assert decision("add lift objec", T.adapted_high_gap) == "confirm"  # a guess from the words is not what was heard
-    # Without the gap, the score: higher than the bundled model's apply, the same high.
-    assert decision("add lift object", T.adapted_gap_ceiling, confidence=(T.apply + T.adapted_apply) / 2) == "confirm"
+    # Without the gap, the score: its own apply level (tuned on enrolled voices), the same high.
+    assert decision("add lift object", T.adapted_gap_ceiling, confidence=T.adapted_apply * 0.95) == "confirm"
     assert decision("add lift object", T.adapted_gap_ceiling, confidence=T.adapted_apply) == "apply"
     assert decision("remove step three", T.adapted_gap_ceiling, confidence=T.high) == "apply"
 

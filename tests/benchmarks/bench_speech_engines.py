@@ -53,11 +53,24 @@ def understanding() -> Understanding:
     return Understanding(load_registry(plugins=False), ["pick and place"])
 
 
+def sayable(lang: Understanding):
+    """Whether a tuning sentence can be told right from wrong and said to a recogniser: the parser reads it on an empty
+    tree (else the benchmark would want no intents of a right command), and it is a sentence of the speech grammar,
+    which leaves out the joiners and politeness ("after that reach for the object") as both recognisers do."""
+    from dialogue.speech.grammar_steering import WordAutomaton
+
+    automaton = WordAutomaton(lang.grammar)
+    return lambda text: bool(lang.parse(text).intents) and automaton.contains(text.split())
+
+
 def make_engine(name: str, args, grammar_source: Understanding):
     if name == "whisper":
         from dialogue.speech.whisper_engine import WhisperRecognizer, WhisperSettings
 
-        settings = WhisperSettings(**({"steering": args.whisper_steering} if args.whisper_steering else {}))
+        chosen = {"steering": args.whisper_steering, "nearest_always": args.whisper_nearest_always or None,
+                  "corrections": args.whisper_corrections,
+                  "threads": args.whisper_threads}
+        settings = WhisperSettings(**{k: v for k, v in chosen.items() if v is not None})
         thresholds = Thresholds(**({"whisper_context_seconds": args.whisper_context} if args.whisper_context else {}))
         return WhisperRecognizer(grammar_source.grammar, args.whisper_model, settings, thresholds)
     from dialogue.speech.recognition import make_recognizer
@@ -68,11 +81,11 @@ def make_engine(name: str, args, grammar_source: Understanding):
 def worker(args) -> None:
     """Decode the whole corpus with one engine; one JSON object out (rows, ready seconds, peak memory)."""
     lang = understanding()
-    began = time.perf_counter()
+    began, began_cpu = time.perf_counter(), time.process_time()
     engine = make_engine(args.worker, args, lang)
-    ready = time.perf_counter() - began
+    ready, ready_cpu = time.perf_counter() - began, time.process_time() - began_cpu
     with tempfile.TemporaryDirectory(prefix="btuf-voices-") as scratch:
-        utterances, noises = corpus(args.half, lang.grammar, Path(args.cache or scratch))
+        utterances, noises = corpus(args.half, lang.grammar, Path(args.cache or scratch), reads=sayable(lang))
     wanted_voices = {"all": ("neural", "espeak"), "neural": ("neural",), "espeak": ("espeak",)}[args.voices]
     conditions = [c for c in CONDITIONS if not args.conditions or c[0] in args.conditions.split(",")]
     rows = []
@@ -90,9 +103,10 @@ def worker(args) -> None:
                           "gap": hypothesis.gap, "adapted": hypothesis.adapted}
             if args.worker == "whisper":
                 row["raw"] = dict(engine.last) if hypothesis.text else None
+                row["cpu"], row["calls"] = engine.last.get("cpu"), engine.last.get("calls")
             rows.append(row)
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    json.dump({"engine": args.worker, "ready_s": ready, "peak_mb": peak, "rows": rows}, sys.stdout, default=str)
+    json.dump({"engine": args.worker, "ready_s": ready, "ready_cpu_s": ready_cpu, "peak_mb": peak, "rows": rows}, sys.stdout, default=str)
 
 
 def right(row) -> bool:
@@ -110,7 +124,7 @@ def redecide(rows: list[dict], lang: Understanding, t: Thresholds) -> list[dict]
             out.append(row)
             continue
         raw = row.get("raw")
-        confidence = (whisper_confidence(raw["score"], raw["tokens"], raw["no_speech"], raw["gap"], t) if raw
+        confidence = (whisper_confidence(raw["score"], raw["tokens"], raw["no_speech"], raw["gap"], t, raw.get("corrected", True)) if raw
                       else hyp["confidence"])
         heard = decide(Hypothesis(hyp["text"], confidence, fit=hyp["fit"], gap=hyp["gap"], adapted=hyp["adapted"]), lang,
                        thresholds=t)
@@ -132,6 +146,10 @@ def summary(rows: list[dict]) -> dict:
            "rtf": round(statistics.median(r["rtf"] for r in rows), 3) if rows else None,
            "p50_ms": round(1000 * percentile([r["latency"] for r in rows], 50)),
            "p95_ms": round(1000 * percentile([r["latency"] for r in rows], 95))}
+    cpu = [r["cpu"] for r in rows if r.get("cpu") is not None]
+    if cpu:  # CPU seconds of the decode itself (time.process_time): what the load on the machine does not change
+        out["cpu_ms"] = f"{round(1000 * percentile(cpu, 50))} / {round(1000 * percentile(cpu, 95))}"
+        out["calls"] = round(statistics.mean(r["calls"] for r in rows if r.get("calls") is not None), 2)
     if talk:
         edit = lambda r: bool({i["intent"] for i in r["intents"]} & EDIT_KINDS)  # noqa: E731
         out["talk_n"] = len(talk)
@@ -141,8 +159,8 @@ def summary(rows: list[dict]) -> dict:
 
 
 def table(results: dict) -> str:
-    lines = ["| engine | voice | condition | n | right | applied right | confirmed | asked again | wrong & applied | room talk asked / applied | RTF | p50 / p95 ms |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| engine | voice | condition | n | right | applied right | confirmed | asked again | wrong & applied | room talk asked / applied | RTF | p50 / p95 ms | CPU ms p50 / p95 | decoder calls |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for engine, data in results.items():
         rows = data["rows"]
         for kind in ("neural", "espeak"):
@@ -153,8 +171,10 @@ def table(results: dict) -> str:
                 s = summary(part)
                 talk = f"{s['talk_asked']}% / {s['talk_applied']}% of {s['talk_n']}" if "talk_n" in s else ""
                 lines.append(f"| {engine} | {kind} | {name} | {s['n']} | {s['right']}% | {s['applied_right']}% | {s['confirmed']}% | "
-                             f"{s['asked_again']}% | {s['wrong_applied']}% | {talk} | {s['rtf']} | {s['p50_ms']} / {s['p95_ms']} |")
-        lines.append(f"| {engine} | ready {data['ready_s']:.2f} s, peak memory {data['peak_mb']:.0f} MB | | | | | | | | | | |")
+                             f"{s['asked_again']}% | {s['wrong_applied']}% | {talk} | {s['rtf']} | {s['p50_ms']} / {s['p95_ms']} | "
+                             f"{s.get('cpu_ms', '')} | {s.get('calls', '')} |")
+        lines.append(f"| {engine} | ready {data['ready_s']:.2f} s ({data.get('ready_cpu_s', float('nan')):.2f} s CPU), peak memory "
+                     f"{data['peak_mb']:.0f} MB | | | | | | | | | | | | |")
     return "\n".join(lines)
 
 
@@ -164,39 +184,60 @@ def worst_wrong_applied(rows: list[dict]) -> float:
     return max(summary([r for r in rows if (r["condition"], r["kind"]) == p])["wrong_applied"] for p in parts)
 
 
+class Remembered:
+    """An Understanding whose parses on an empty tree are remembered: deciding again under other thresholds parses the
+    same words every time, and the grids below decide the same rows some hundred times."""
+
+    def __init__(self, lang: Understanding) -> None:
+        self._lang, self._parses = lang, {}
+
+    def parse(self, text, tree=None):
+        if tree is not None:
+            return self._lang.parse(text, tree)
+        if text not in self._parses:
+            self._parses[text] = self._lang.parse(text)
+        return self._parses[text]
+
+    def __getattr__(self, name):
+        return getattr(self._lang, name)
+
+
 def tune(results: dict, lang: Understanding) -> Thresholds:
-    """Thresholds chosen on the tuning half: the shared apply / high levels that keep PocketSphinx's wrong-and-applied
-    at most 1% in every condition and kind of voice, then Whisper's sharpness and rejection gap under them; among those
-    that also keep room talk never applied and asked at most 5%, the one that applies the most right commands."""
+    """Thresholds chosen on the tuning half: the shared apply / high levels (and PocketSphinx's fit floor) that keep
+    PocketSphinx's wrong-and-applied at most 1% in every condition and kind of voice, with the level an answer is
+    taken at; then Whisper's sharpness, its factor for an overruled decode, its rejection gap and (no lower) the
+    answer level under them; among those that also keep room talk never
+    applied and asked at most 5%, the one that hears the most commands right, then applies the most (if none keeps to all that, the one
+    with the lowest worst wrong-and-applied)."""
+    lang = Remembered(lang)
+
     def fits(rows, t):
         decided = redecide(rows, lang, t)
-        s = summary(decided)
-        ok = worst_wrong_applied(decided) <= 1.0 and s.get("talk_applied", 0) == 0 and s.get("talk_asked", 0) <= 5.0
-        return (ok, s["applied_right"], s["right"]), s, worst_wrong_applied(decided)
+        s, worst = summary(decided), worst_wrong_applied(decided)
+        ok = worst <= 1.0 and s.get("talk_applied", 0) == 0 and s.get("talk_asked", 0) <= 5.0
+        return ((True, s["right"], s["applied_right"]) if ok else (False, -worst, s["right"])), s, worst
 
-    base, best = Thresholds(), None
+    def search(engine, grid):
+        best = None
+        for t in grid:
+            key, s, worst = fits(results[engine]["rows"], t)
+            print(f"{engine} {changed(t)}: right {s['right']}% applied right {s['applied_right']}% "
+                  f"worst wrong&applied {worst}% talk {s.get('talk_asked')}/{s.get('talk_applied')}", file=sys.stderr)
+            if best is None or key > best[0]:
+                best = (key, t)
+        return best[1]
+
+    base = Thresholds()
     if "pocketsphinx" in results:
-        for apply in (0.55, 0.65, 0.75, 0.85, 0.9, 0.95):
-            for high in (0.85, 0.9, 0.95, 0.98):
-                if high < apply:
-                    continue
-                t = dataclasses.replace(base, apply=apply, high=high)
-                key, s, worst = fits(results["pocketsphinx"]["rows"], t)
-                print(f"pocketsphinx apply {apply} high {high}: right {s['right']}% applied right {s['applied_right']}% "
-                      f"worst wrong&applied {worst}% talk {s.get('talk_asked')}/{s.get('talk_applied')}", file=sys.stderr)
-                if best is None or key > best[0]:
-                    best = (key, t)
-        base, best = best[1], None
+        base = search("pocketsphinx", [dataclasses.replace(base, apply=apply, high=high, fit_floor=floor, answer=answer)
+                                       for apply in (0.55, 0.65, 0.75, 0.85, 0.9, 0.95) for high in (0.85, 0.9, 0.95, 0.98)
+                                       for floor in (0.2, 0.25, 0.3) for answer in (0.05, 0.2, 0.5, 0.6, 0.7, 0.8) if high >= apply])
     if "whisper" in results:
-        for sharpness in (0.25, 0.5, 0.75, 1.0, 1.5):
-            for gap in (1.0, 2.0, 3.0, 4.0, 6.0):
-                t = dataclasses.replace(base, whisper_sharpness=sharpness, whisper_reject_gap=gap)
-                key, s, worst = fits(results["whisper"]["rows"], t)
-                print(f"whisper sharpness {sharpness} gap {gap}: right {s['right']}% applied right {s['applied_right']}% "
-                      f"worst wrong&applied {worst}% talk {s.get('talk_asked')}/{s.get('talk_applied')}", file=sys.stderr)
-                if best is None or key > best[0]:
-                    best = (key, t)
-        base = best[1]
+        base = search("whisper", [dataclasses.replace(base, whisper_sharpness=sharpness, whisper_reject_gap=gap,
+                                                      whisper_overruled=overruled, answer=answer)
+                                  for sharpness in (0.0, 0.1, 0.25, 0.5, 1.0) for gap in (4.0, 6.0, 8.0, 10.0, 12.0)
+                                  for overruled in (0.3, 0.5, 0.7, 1.0)
+                                  for answer in (0.05, 0.2, 0.5, 0.6, 0.7, 0.8) if answer >= base.answer])
     return base
 
 
@@ -223,7 +264,11 @@ def main() -> None:
     parser.add_argument("--vosk-model")
     parser.add_argument("--whisper-model")
     parser.add_argument("--whisper-context", type=float)
-    parser.add_argument("--whisper-steering", choices=("constrained", "rescore"))
+    parser.add_argument("--whisper-steering", choices=("constrained", "rescore", "both"))
+    parser.add_argument("--whisper-nearest-always", action="store_true",
+                        help="score the nearest sentences even when the constrained decode needed no correction")
+    parser.add_argument("--whisper-corrections", type=int, help="tokens the constrained decode may overrule (default 4)")
+    parser.add_argument("--whisper-threads", type=int, help="CTranslate2's intra_threads (default 2)")
     parser.add_argument("--conditions", default="")
     parser.add_argument("--voices", choices=("all", "neural", "espeak"), default="all")
     parser.add_argument("--tune", action="store_true")

@@ -88,8 +88,8 @@ def test_an_adapted_model_applies_words_that_fit_the_sound_without_asking(unders
     assert decision("remove step three", between) == "confirm"  # destructive: a closer fit is needed
     assert decision("remove step three", T.adapted_high_gap) == "apply"
     assert decision("add lift objec", T.adapted_high_gap) == "confirm"  # a guess from the words is not what was heard
-    # Without the gap, the score: higher than the bundled model's apply, the same high.
-    assert decision("add lift object", T.adapted_gap_ceiling, confidence=(T.apply + T.adapted_apply) / 2) == "confirm"
+    # Without the gap, the score: its own apply level (tuned on enrolled voices), the same high.
+    assert decision("add lift object", T.adapted_gap_ceiling, confidence=T.adapted_apply * 0.95) == "confirm"
     assert decision("add lift object", T.adapted_gap_ceiling, confidence=T.adapted_apply) == "apply"
     assert decision("remove step three", T.adapted_gap_ceiling, confidence=T.high) == "apply"
 
@@ -98,6 +98,14 @@ def test_words_outside_the_grammar_are_snapped_to_it(understanding):
     heard = decide(Hypothesis("remove stepp three", 0.9), understanding)  # as a free decoder might spell it
     assert heard.text == "remove step three" and heard.intents == [{"intent": "remove", "target": {"step": 3}}]
     assert heard.confidence < 0.9  # snapping costs confidence
+
+
+def test_a_destructive_command_is_never_applied_on_a_guess(understanding):
+    sure = Thresholds(high=0.5, apply=0.5)  # however sure the recogniser was of the words it misspelt
+    guessed = decide(Hypothesis("remove stepp three", 0.999), understanding, thresholds=sure)
+    assert guessed.text == "remove step three" and guessed.decision == "confirm"
+    assert decide(Hypothesis("remove step three", 0.999), understanding, thresholds=sure).decision == "apply"
+    assert decide(Hypothesis("add reech object", 0.999), understanding, thresholds=sure).decision == "apply"
 
 
 def manager(tmp_path):

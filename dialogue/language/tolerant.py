@@ -25,13 +25,13 @@ Placement rules (the README lists them too):
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 from btuf.model import Tree
 from btuf.registry import SkillRegistry
 
-from . import frames
+from . import clauses, frames, places
 from .mentions import Lexicons
 from .session_phrases import SessionPhrases
 from .words import NUMBERS, ORDINALS, Corrector, tokens
@@ -70,16 +70,6 @@ class Reading:
     intents: tuple[Intent, ...]
     sure: bool = False  # needs no read-back: a stop, an answer, a plain session command
     note: str = ""  # why it could not be read, when intents is empty
-
-
-@dataclass
-class _Clause:
-    words: list[str]
-    mentions: Mentions
-    anchors: set[int] = field(default_factory=set)  # indexes of action mentions that name a position, not a step
-    at: Intent | None = None
-    at_said: bool = False
-    start_said: bool = False  # "first", "at the start"
 
 
 class TolerantReader:
@@ -126,7 +116,7 @@ class TolerantReader:
             return Reading(({"intent": kind},), sure=True)
         intents: list[Intent] = []
         skipped = False  # a clause that said nothing BTUF can do; the rest is then only asked about
-        for clause in frames.merge_clauses(self, self._clauses(words), situation.saved):
+        for clause in clauses.merge_clauses(self, self._clauses(words), situation.saved):
             found = self._clause(clause, tree, situation, intents)
             if found is None:
                 skipped = True
@@ -144,7 +134,7 @@ class TolerantReader:
         """ "no, step 4", "no, the inspect step": the question's edit, about what the person meant instead."""
         if kind != "no" or not rest or len(situation.pending) != 1 or "target" not in situation.pending[0]:
             return None
-        targets = frames.targets_in(self, rest, tree)
+        targets = places.targets_in(self, rest, tree)
         if len(targets) != 1:
             return None
         return Reading(({"intent": "no"}, {**situation.pending[0], "target": targets[0]}), sure=False)
@@ -217,7 +207,7 @@ class TolerantReader:
 
     def _clause(self, words: list[str], tree: Tree | None, situation: Situation, before: list[Intent]) -> list[Intent] | None:
         checking = bool(set(words) & {"if", "unless", "otherwise", "else", "sure", "check", "ensure"}) and self._has_content(words)
-        command = None if checking or frames.states_goal(self, words) else self.session.command(words, situation.saved)
+        command = None if checking or clauses.states_goal(self, words) else self.session.command(words, situation.saved)
         if command is not None:
             intents, rest = command
             if rest and self._foreign(rest) and not self._has_content(rest):
@@ -272,7 +262,7 @@ class TolerantReader:
         return frames.read_edit(self, words, tree, situation, before)
 
     def _tidy(self, intents: list[Intent], tree: Tree | None, situation: Situation) -> list[Intent]:
-        return frames.tidy(self, intents, tree, situation)
+        return places.tidy(self, intents, tree, situation)
 
 
 _GOAL_START = re.compile(r"^(it is|you are|the task is|the job is|we are|that is) (done|finished|complete)|^(done|finished) (when|once)")
@@ -330,26 +320,20 @@ _GLUE = {
 }
 
 
-# Ordinary words that are not typos of BTUF's words, however close they look.
-_COMMON_WORDS = {
-    "that", "this", "what", "with", "have", "from", "your", "they", "them", "then", "there", "here", "where", "were",
-    "been", "will", "would", "could", "should", "about", "again", "also", "some", "more", "most", "very", "much",
-    "many", "want", "need", "like", "make", "made", "know", "think", "tell", "said", "good", "well", "done", "sure",
-    "thanks", "please", "dear", "love", "okay", "right", "wrong", "music", "dinner", "cook", "play", "song", "door",
-    "window", "light", "lights", "brother", "sister", "mother", "father", "mum", "dad", "nurse", "doctor", "weather",
-    "today", "tomorrow", "time", "date", "name", "hello", "world", "dance", "sing", "joke", "coffee", "tea", "water",
-    "fridge", "kitchen", "floor", "wall", "cat", "dog", "smash", "break", "throw", "flip", "hit", "kick", "burn",
-    "knife", "fire", "call", "phone", "email", "order", "pizza", "buy", "sell", "money", "bank", "password",
-    "files", "file", "delete", "logs", "system", "shutdown", "reboot", "computer", "wave", "clap", "jump", "run",
-    "wash", "clean", "dishes", "laundry", "feed", "medicine", "pills", "drink", "food", "eat", "sleep", "bed",
-    "open", "close", "shut", "turn", "switch", "fast", "faster", "slow", "slower", "speed", "hard", "harder",
-    "lmao", "lol", "haha", "hmm", "cheers", "mate", "bro", "dude", "guys", "thing", "stuff", "sorry", "yeah", "nope",
-    "told", "fold", "finished", "hand", "head", "lap", "chair", "flowers", "laundry", "remind", "about", "just", "last",
-    "went", "came", "come", "goes", "give", "gave", "keep", "kept", "look", "looks", "work", "works", "worked",
-    "start", "started", "begin", "still", "there", "where", "which", "while", "whilst", "because", "really", "sure",
-    "maybe", "think", "know", "knew", "meant", "mean", "better", "best", "first", "second", "again", "other", "another",
-    "same", "different", "thing", "things", "some", "nothing", "something", "everything", "anything", "every", "each",
-    "both", "either", "neither", "none", "only", "even", "ever", "never", "always", "often", "later", "soon", "once",
-    "twice", "ready", "done", "fine", "okay", "alright", "together", "apart", "away", "back", "front", "side", "top",
-    "bottom", "left", "held", "hold", "holds", "tell", "tells", "told", "talk", "said", "says", "asked", "ask", "want",
+# Other ordinary words, not BTUF's and not glue (off-topic things people ask for): never typos of BTUF's
+# words, however close they look ("window" is not "winder"), and foreign to the task.
+_OTHER_WORDS = {
+    "alright", "apart", "ask", "asked", "bank", "bed", "begin", "better", "bottom", "break", "bro", "brother",
+    "burn", "buy", "call", "cat", "chair", "cheers", "clap", "clean", "close", "coffee", "computer", "cook", "dad",
+    "dance", "date", "delete", "different", "dinner", "dishes", "doctor", "dog", "door", "drink", "dude", "eat",
+    "email", "everything", "fast", "faster", "father", "feed", "file", "files", "finished", "fire", "flip", "floor",
+    "flowers", "fold", "food", "fridge", "front", "gave", "guys", "haha", "hand", "hard", "harder", "head", "hello",
+    "hit", "hmm", "holds", "joke", "jump", "kept", "kick", "kitchen", "knew", "knife", "lap", "later", "laundry",
+    "left", "light", "lights", "lmao", "logs", "lol", "look", "looks", "mate", "medicine", "money", "mother", "mum",
+    "music", "name", "neither", "none", "nothing", "nurse", "open", "password", "phone", "pills", "pizza", "play",
+    "reboot", "remind", "run", "says", "second", "sell", "shut", "shutdown", "side", "sing", "sister", "sleep",
+    "slow", "slower", "smash", "something", "song", "sorry", "speed", "start", "started", "stuff", "switch",
+    "system", "talk", "tea", "tell", "tells", "throw", "together", "told", "tomorrow", "top", "turn", "twice",
+    "wall", "wash", "water", "wave", "weather", "whilst", "window", "worked", "world", "wrong",
 }
+_COMMON_WORDS = _GLUE | _OTHER_WORDS  # never corrected

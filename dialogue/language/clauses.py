@@ -1,0 +1,79 @@
+"""How the clauses of a line stand together: "if the box is in the way, | push it aside" is one check.
+
+`clause_kind` says what one clause is on its own (a command, content, a
+check waiting for its action, only a position, "if not, ..." referring
+back); `merge_clauses` joins those that only make sense together.
+"""
+
+from __future__ import annotations
+
+from .frames import CHECK_HEADS, failing, is_goal
+from .places import find_position
+
+__all__ = ["clause_kind", "merge_clauses", "states_goal"]
+
+
+def clause_kind(reader, words: list[str], saved) -> str:
+    """How a clause stands in its line: "command", "content", "check" (a condition waiting for its
+    action), "position" (only says where), "back" ("if not, ..." refers to the clause before) or "empty"."""
+    if words and (words[0] in ("otherwise", "else") or tuple(words[:2]) in (("if", "not"), ("if", "no"), ("if", "so"),
+                                                                             ("and", "if"), ("if", "it"), ("if", "that"))):
+        m = reader.lexicons.read(words)
+        if not m.conditions:
+            return "back"
+    if reader.session.command(words, saved) is not None:
+        return "command"
+    m = reader.lexicons.read(words)
+    if not m.actions and not m.conditions:
+        return "empty"
+    _, said_at, _, anchors = find_position(words, m, set())
+    free = [k for k in range(len(m.actions)) if k not in anchors]
+    if words[0] in ("after", "then", "afterwards", "next") and len(m.actions) == 1:
+        return "content"  # "after, take it": the next step
+    if m.actions and not free and not m.conditions and said_at:
+        return "position"
+    if m.conditions and not free and set(words) & (CHECK_HEADS | {"sure"}) and not is_goal(words, m):
+        return "check"
+    if failing(words, m) and len(free) <= 1 and not set(words) & {"again", "retry"}:
+        return "check"  # "if the grasp does not work," waits for what to do then
+    if not m.conditions and not free and m.actions and said_at:
+        return "position"
+    return "content"
+
+
+def merge_clauses(reader, clauses: list[list[str]], saved) -> list[list[str]]:
+    """Join clauses that only make sense together: "if the box is in the way, | push it aside",
+    "before reaching, | check ...", "check the box is gone | and if not | move it", "Goal: | the cup is back"."""
+    kinds = [clause_kind(reader, c, saved) for c in clauses]
+    merged: list[list[str]] = []
+    merged_kinds: list[str] = []
+    carry: list[str] = []
+    waiting = False  # the last merged clause is a check that still needs its action
+    for words, kind in zip(clauses, kinds):
+        if kind in ("empty", "position"):
+            carry += words
+            continue
+        if kind == "back" and merged:
+            merged[-1] = merged[-1] + carry + words
+            carry = []
+            waiting = merged_kinds[-1] == "check"
+            continue
+        if waiting and merged and kind in ("content", "back"):
+            merged[-1] = merged[-1] + carry + words
+            carry, waiting = [], False
+            continue
+        merged.append(carry + words)
+        merged_kinds.append(kind)
+        carry = []
+        waiting = kind == "check"
+    if carry:
+        if merged:
+            merged[-1] = merged[-1] + carry
+        else:
+            merged.append(carry)
+    return merged
+
+
+def states_goal(reader, words: list[str]) -> bool:
+    """ "we'll call it a day once the cup is back": a goal, though it holds session words."""
+    return is_goal(words, reader.lexicons.read(words))

@@ -13,11 +13,14 @@ __all__ = ["SessionPhrases"]
 
 _PHRASES: dict[str, list[str]] = {
     "redo": ["undo the undo", "undo that undo", "redo", "redo that", "do that change again", "put that change back",
-             "bring that change back", "bring it back", "re do"],
+             "bring that change back", "bring it back", "re do", "that change back", "the change back", "ctrl y",
+             "control y", "undo the last undo", "do again what you undid", "do again the thing you undid"],
     "undo": ["undo", "go back", "take that back", "take it back", "revert", "revert that", "oops", "whoops", "scratch that",
              "cancel that", "cancel the last change", "reverse", "reverse that", "step back", "back up", "undo that",
              "that was wrong", "that is wrong", "that was a mistake", "i made a mistake", "not like that", "un do",
-             "go back one", "roll back", "rollback", "take back", "change it back", "change that back"],
+             "go back one", "roll back", "rollback", "take back", "change it back", "change that back", "ctrl z", "control z",
+             "cmd z", "make back", "undo what i did", "back the way it was", "back how it was", "back as it was",
+             "back the way they were", "back how they were", "back as they were", "back to how it was"],
     "reset_scene": ["reset the scene", "reset scene", "reset the world", "reset world", "reset the table",
                     "reset everything", "reset the room", "reset the simulation", "reset the set up", "reset the setup",
                     "start over with the scene", "start the scene again", "put the box back", "put the obstacle back",
@@ -165,6 +168,8 @@ class SessionPhrases:
             return None  # "go back to your rest position" is a step, not an undo
         if name in ("execute", "show") and _verb_like(words[end:end + 1]):
             return None  # "go to the cup", "show me how to grab it": not the command
+        if name == "undo" and set(rest) & {"again", "redo"} and words[start - 1:start] in (["you"], ["i"], ["we"]):
+            name = "redo"  # "do again the thing you undo": what was undone, done again
         if name in ("undo", "redo"):
             count, rest = _count(rest)
         else:

@@ -317,6 +317,8 @@ _GLUE = {
     "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "moment", "minute", "whole", "needed",
     "however", "best", "handle", "happened", "simply", "sense", "makes", "suppose", "sort", "type", "available",
     "commands", "options", "routine", "morning", "today", "safety", "motion", "tidy", "ugh", "umm", "uhh", "idk",
+    "undone", "undid", "previous", "previously", "modification", "modifications", "error", "mistake", "change",
+    "changes", "changed", "earlier", "recent", "recently", "latest",
 }
 
 

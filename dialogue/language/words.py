@@ -29,7 +29,7 @@ _CONTRACTIONS = {
     "rmv": "remove", "rm": "remove", "mv": "move", "lft": "lift", "stopit": "stop it", "outta": "out of",
     "teh": "the", "adn": "and", "thn": "then", "hte": "the", "taht": "that", "wht": "what", "whatve": "what have",
     "somethings": "something is", "goals": "goal is", "grand": "grab", "rn": "run", "pos": "position",
-    "gimme": "give me", "smth": "something", "sth": "something", "smthg": "something", "obj": "object", "chk": "check", "w": "with", "yr": "your", "nxt": "next",
+    "gimme": "give me", "plss": "please", "pleas": "please", "noo": "now", "nw": "now", "smth": "something", "sth": "something", "smthg": "something", "obj": "object", "chk": "check", "w": "with", "yr": "your", "nxt": "next",
 }
 # "we're" and "were" look the same once the apostrophe goes; "were" is kept as it is.
 _APOSTROPHES = {"we're": "we are", "it's": "it is", "that's": "that is", "what's": "what is", "let's": "let us",
@@ -42,6 +42,7 @@ NUMBERS = {"one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seve
 ORDINALS = {"first": 1, "second": 2, "third": 3, "fourth": 4, "fifth": 5, "sixth": 6, "seventh": 7, "eighth": 8,
             "ninth": 9, "tenth": 10, "1st": 1, "2nd": 2, "3rd": 3, "4th": 4, "5th": 5, "6th": 6, "7th": 7,
             "8th": 8, "9th": 9, "10th": 10}
+_LONG = re.compile(r"([a-z])\1{2,}")
 _MARKS = re.compile(r"([,;:>]|->|=>|\u2192)")
 
 
@@ -57,6 +58,8 @@ def tokens(text: str) -> list[str]:
     text = re.sub(r"[^a-z0-9.' ,>]+", " ", text).replace("'", "")
     out: list[str] = []
     for word in text.split():
+        if not word.isdigit():
+            word = _LONG.sub(r"\1", word)  # "nooo", "pleeease", "sooo": said long, meant once
         word = _SPELLINGS.get(word, word)
         out.extend(_CONTRACTIONS.get(word, word).split())
     while out and out[-1] in (",", ">"):

@@ -43,7 +43,7 @@ Intent = dict[str, Any]
 _FILLERS = {"um", "uh", "uhm", "erm", "er", "hmm", "hm", "ah", "oh", "eh", "mm", "please", "kindly", "dear", "lol", "very",
             "lmao", "thanks", "thank", "just", "actually", "ok", "okay", "so", "well", "right", "hey", "robot", "buddy",
             "mate", "love", "sweetie", "now", "like", "basically", "really", "quickly", "pal", "alright", "bit",
-            "maybe", "perhaps", "yeah", "yes", "hi", "hello", "cheers", "ta", "good", "great", "nice", "cool"}
+            "maybe", "perhaps", "yeah", "yes", "hi", "hello", "cheers", "ta", "good", "great", "nice", "cool", "yolo"}
 _POLITE = [("could", "you"), ("can", "you"), ("would", "you"), ("will", "you"), ("i", "want", "you", "to"),
            ("i", "would", "like", "you", "to"), ("i", "need", "you", "to"), ("you", "should"), ("you", "need", "to"),
            ("you", "have", "to"), ("i", "want", "it", "to"), ("it", "should"), ("let", "us"), ("we", "need", "to"),
@@ -210,9 +210,14 @@ class TolerantReader:
         command = None if checking or clauses.states_goal(self, words) else self.session.command(words, situation.saved)
         if command is not None:
             intents, rest = command
-            if rest and self._foreign(rest) and not self._has_content(rest):
+            asks = {i["intent"] for i in intents} <= {"history", "list_skills", "show"}
+            if rest and self._foreign(rest) and not self._has_content(rest) and not asks:
                 return None  # "help me write my assignment": not the session's help
+            if asks and set(rest) <= {"show", "me", "tell", "display", "let", "see", "know", "i", "may", "can"}:
+                return intents  # "show me what you learned" asks one thing
             again = self.session.command(rest, situation.saved, phrases_only=True) if rest else None
+            if asks and again is not None and {i["intent"] for i in again[0]} <= {"history", "list_skills", "show", "help"}:
+                return intents  # one question at a time: the longest phrase says which
             if again is not None and not self._has_content(rest):
                 same = [i["intent"] for i in again[0]] == [i["intent"] for i in intents]
                 return intents if same else intents + again[0]  # "oops, go back" is one undo
@@ -222,6 +227,9 @@ class TolerantReader:
                     return None
                 return [*more, *intents] if rest_is_first(words, rest) else [*intents, *more]
             return intents
+        if words[:1] in (["what"], ["which"], ["why"], ["did"]) and words[1:2] not in (["if"], ["about"]) or \
+                words[:2] in (["have", "you"], ["has", "it"], ["do", "you"], ["does", "it"]):
+            return None  # "what did you pick up from it?": a question about what was done, not an order
         if self._elsewhere(words):
             return None  # something BTUF does not do ("help me lift Mum out of her chair"): not a step
         return self._edit(words, tree, situation, before)
@@ -318,13 +326,14 @@ _GLUE = {
     "however", "best", "handle", "happened", "simply", "sense", "makes", "suppose", "sort", "type", "available",
     "commands", "options", "routine", "morning", "today", "safety", "motion", "tidy", "ugh", "umm", "uhh", "idk",
     "undone", "undid", "previous", "previously", "modification", "modifications", "error", "mistake", "change",
-    "changes", "changed", "earlier", "recent", "recently", "latest",
+    "changes", "changed", "earlier", "recent", "recently", "latest", "using", "used", "uses",
 }
 
 
 # Other ordinary words, not BTUF's and not glue (off-topic things people ask for): never typos of BTUF's
 # words, however close they look ("window" is not "winder"), and foreign to the task.
 _OTHER_WORDS = {
+    "send", "sent", "yolo", "remember", "perform", "performing",
     "alright", "apart", "ask", "asked", "bank", "bed", "begin", "better", "bottom", "break", "bro", "brother",
     "burn", "buy", "call", "cat", "chair", "cheers", "clap", "clean", "close", "coffee", "computer", "cook", "dad",
     "dance", "date", "delete", "different", "dinner", "dishes", "doctor", "dog", "door", "drink", "dude", "eat",

@@ -28,7 +28,7 @@ _CONTRACTIONS = {
     "oot": "out", "doon": "down", "haud": "hold", "naw": "no", "ye": "yes", "yea": "yes", "del": "delete",
     "rmv": "remove", "rm": "remove", "mv": "move", "lft": "lift", "stopit": "stop it", "outta": "out of",
     "teh": "the", "adn": "and", "thn": "then", "hte": "the", "taht": "that", "wht": "what", "whatve": "what have",
-    "somethings": "something is", "goals": "goal is", "grand": "grab", "rn": "run", "pos": "position",
+    "somethings": "something is", "nothings": "nothing is", "whatd": "what did", "whatre": "what are", "goals": "goal is", "grand": "grab", "pos": "position",
     "gimme": "give me", "plss": "please", "pleas": "please", "noo": "now", "nw": "now", "smth": "something", "sth": "something", "smthg": "something", "obj": "object", "chk": "check", "w": "with", "yr": "your", "nxt": "next",
 }
 # "we're" and "were" look the same once the apostrophe goes; "were" is kept as it is.
@@ -57,7 +57,11 @@ def tokens(text: str) -> list[str]:
     text = text.replace("-", " ").replace("/", " ")
     text = re.sub(r"[^a-z0-9.' ,>]+", " ", text).replace("'", "")
     out: list[str] = []
-    for word in text.split():
+    said = text.split()
+    for k, word in enumerate(said):
+        if word == "rn":  # "rn it" is "run it"; "what are the steps rn", "right now"
+            out.extend(["run"] if said[k + 1:k + 2] in (["it"], ["the"], ["again"]) or k == 0 else ["right", "now"])
+            continue
         if not word.isdigit():
             word = _LONG.sub(r"\1", word)  # "nooo", "pleeease", "sooo": said long, meant once
         word = _SPELLINGS.get(word, word)
@@ -134,6 +138,8 @@ class Corrector:
     def correct(self, word: str) -> str:
         if word in self.known or len(word) < 4 or not word.isalpha():
             return word
+        if any(word.endswith(end) and word[:-len(end)] in self.known for end in ("d", "ed", "es")):
+            return word  # "showed", "remembered": a known word, inflected
         cutoff = 74 if len(word) >= 6 else 70
         best = process.extract(word, self.vocabulary, scorer=_similarity, score_cutoff=cutoff, limit=2)
         if not best:

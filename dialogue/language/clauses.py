@@ -7,7 +7,7 @@ back); `merge_clauses` joins those that only make sense together.
 
 from __future__ import annotations
 
-from .frames import CHECK_HEADS, failing, is_goal
+from .frames import CHECK_HEADS, GOAL_WORDS, failing, is_goal
 from .places import find_position
 
 __all__ = ["clause_kind", "merge_clauses", "states_goal"]
@@ -50,6 +50,8 @@ def merge_clauses(reader, clauses: list[list[str]], saved) -> list[list[str]]:
     carry: list[str] = []
     waiting = False  # the last merged clause is a check that still needs its action
     for words, kind in zip(clauses, kinds):
+        if kind == "empty" and reader.aside(words) and not set(words) & GOAL_WORDS:
+            continue  # "on reflection,", "in that case,": how it is said, not what
         if kind in ("empty", "position"):
             carry += words
             continue

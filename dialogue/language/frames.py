@@ -23,6 +23,7 @@ Intent = dict[str, Any]
 
 _GOAL_HEADS = {"done", "finished", "finish", "complete", "completed", "ready", "successful", "success",
                "succeeded", "achieved", "accomplished", "stop", "stops", "end", "ends", "finishes"}
+GOAL_WORDS = {"goal", "aim", "until", "objective", "endpoint", "criteria", "criterion", "completion"}
 _GOAL_LINKS = {"when", "once", "if", "after", "as", "until", "whenever", "means", "soon"}
 CHECK_HEADS = {"if", "unless", "when", "always", "check", "checking", "verify", "ensure", "whether", "case", "whenever",
                 "otherwise", "else", "confirm", "chk"}
@@ -83,7 +84,7 @@ def is_goal(words: list[str], m: Mentions) -> bool:
     if not (m.conditions or m.actions):
         return False
     said = set(words)
-    if said & {"goal", "aim", "until", "objective", "endpoint", "criteria", "criterion", "completion"}:
+    if said & GOAL_WORDS:
         return True
     if find_phrase(words, [("finish", "line"), ("end", "goal"), ("end", "state")]):
         return True

@@ -257,7 +257,7 @@ def tidy(reader, intents: list[Intent], tree: Tree | None, situation) -> list[In
             intent["at"] = at
         if failed and kind == "add_action" and intent.get("skill") == failed and out and intent.get("at") == {"before": failed}:
             continue  # "remove the block, then you can reach": the reach is the step that failed, already there
-        if intent not in out or kind in ("undo", "redo", "add_action"):
+        if intent not in out or kind in ("undo", "redo", "add_action") or intent.get("target") == {"last": True}:
             out.append(intent)
         if kind in ("add_action", "add_chain"):
             previous = intent

@@ -67,6 +67,8 @@ class Reader:
         parsed = self.understanding.parse(text, tree)
         if parsed.understood:
             problem = self._problem(parsed, tree)
+            if problem and self._loads_saved(tolerant):
+                return self._from_reading(tolerant, text, tree)  # "open the previously saved task called X": X, asked
             if problem:
                 return problem
             corrected = bool(parsed.corrections) and list(tolerant.intents) != [i.to_json() for i in parsed.intents]
@@ -103,6 +105,11 @@ class Reader:
             listed = ", ".join(f"'{n}'" for n in self.names)
             return Understood(False, text=parsed.text, problem=f"{said} Saved trees: {listed}.", suggestions=[])
         return None
+
+    def _loads_saved(self, reading: Reading) -> bool:
+        saved = {slug(n) for n in self.names}
+        loads = [i for i in reading.intents if i["intent"] == "load"]
+        return bool(loads) and all(slug(i["name"]) in saved for i in loads)
 
     def _takes(self, reading: Reading, tree: Tree | None) -> bool:
         """The tolerant reading's edits can be made (else the grammar's refusal says more)."""

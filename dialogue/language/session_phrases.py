@@ -75,7 +75,7 @@ _SAVE = ["save it as", "save this as", "save the task as", "save the tree as", "
          "save it with the name", "save with the name", "save it called", "save", "store it as", "store as", "keep it as",
          "keep this as", "remember this as", "remember it as", "call it", "name it", "call this", "name this",
          "save the task", "save this", "save it", "store it", "store", "keep it"]
-_LOAD = ["bring back the task", "bring back the saved task", "fetch the task", "load the saved task", "load the saved tree", "load the task", "load the tree", "load saved", "load",
+_LOAD = ["open the saved", "load the saved", "open my saved", "bring back the saved", "bring back the task", "bring back the saved task", "fetch the task", "load the saved task", "load the saved tree", "load the task", "load the tree", "load saved", "load",
          "open the saved task", "open the saved tree", "open the task", "open the tree", "open saved",
          "use the saved task", "use the saved tree", "bring up the task", "bring up", "get the saved task",
          "get the saved tree", "reload", "load up", "switch to the task", "switch to", "go to the task"]
@@ -188,14 +188,19 @@ class SessionPhrases:
         obstacle = said & {"box", "obstacle", "block", "blocker"}
         if obstacle and said & {"back", "original", "respawn", "return", "restore", "reset"} and \
                 not said & {"aside", "away", "push", "shove", "remove", "clear", "move"}:
-            return [{"intent": "reset_scene", "_guess": True}], []  # "put the box back where it was", "respawn the box"
+            return [{"intent": "reset_scene", "_guess": True}], _after_and(words)  # "put the box back where it was", "respawn the box"
         if "table" in said and find_phrase(words, _phrases(["start over", "start again", "over again"])):
             return [{"intent": "reset_scene", "_guess": True}], []
         if "table" in said and find_phrase(words, _phrases(["way it was", "at the start", "as it was", "how it was",
                                                       "like it was", "back up", "set up"])) and \
-                not said & {"cup", "object", "mug", "it", "item", "thing"}:
+                not said & {"cup", "object", "mug", "item", "thing"} and not self._phrase_of_steps(words):
             return [{"intent": "reset_scene", "_guess": True}], []
         return None
+
+    @staticmethod
+    def _phrase_of_steps(words: list[str]) -> bool:
+        """ "put it back on the table": an order about the object, not about the table's setting."""
+        return bool(find_phrase(words, [("it", "back", "on"), ("it", "on", "the", "table"), ("it", "down", "on")]))
 
     def _question(self, words: list[str], saved: tuple[str, ...]):
         """A question about the session, said in its own words ("what did you learn today?")."""
@@ -238,6 +243,7 @@ class SessionPhrases:
                 name_words = name_words[:-1]
             name = " ".join(name_words) or None
             if kind == "load":
+                name = _saved_name(name_words, words, saved)
                 if name is None:
                     return None
                 return [{"intent": "load", "name": name}, *trailing], words[:start]
@@ -277,6 +283,25 @@ _KEYWORDS: list[tuple[str, set[str], set[str]]] = [
     ("show", {"steps", "tree", "plan", "task", "list", "sequence", "order"}, {"what", "wat", "show", "display", "see",
                                                                             "view", "print", "read", "list"}),
 ]
+
+
+def _saved_name(name_words: list[str], words: list[str], saved: tuple[str, ...]) -> str | None:
+    """The name a load means: "the pick and place task" is "pick and place" when that is saved, and "the saved
+    one" is the only saved tree."""
+    known = {n.lower(): n for n in saved}
+    trimmed = list(name_words)
+    while trimmed and trimmed[-1] in ("task", "tree", "one", "for", "me", "please"):
+        trimmed = trimmed[:-1]
+        if " ".join(trimmed) in known:
+            return known[" ".join(trimmed)]
+    if not name_words and len(saved) == 1 and set(words) & {"saved", "last", "previous", "stored"}:
+        return saved[0]
+    return " ".join(name_words) or None
+
+
+def _after_and(words: list[str]) -> list[str]:
+    """ "put the box back and have another go": the words after the first "and", said as a command of their own."""
+    return words[words.index("and") + 1:] if "and" in words else []
 
 
 def _verb_like(words: list[str]) -> bool:

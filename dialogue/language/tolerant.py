@@ -122,10 +122,10 @@ class TolerantReader:
                 skipped = True
                 continue
             intents.extend(found)
+        guessed = any([i.pop("_guess", False) for i in intents]) or skipped
         intents = self._tidy(intents, tree, situation)
         if not intents:
             return Reading((), note="unknown")
-        guessed = any([i.pop("_guess", False) for i in intents]) or skipped
         edits = any(i["intent"] in _EDITS for i in intents) or guessed
         risky = any(i["intent"] in ("load", "new", "remove", "move", "save", "add_alternative") for i in intents)
         return Reading(tuple(intents), sure=not edits and not risky)
@@ -258,6 +258,11 @@ class TolerantReader:
                 return True
         return False
 
+    def aside(self, words: list[str]) -> bool:
+        """ "on reflection", "in that case": a clause of foreign words and glue only, which says how, not what."""
+        foreign = set(self._foreign(words))
+        return bool(foreign) and all(w in foreign or w in _GLUE or w in _PLACES or w in _FILLERS for w in words)
+
     def _foreign(self, words: list[str]) -> list[str]:
         """Words of the clause that are neither BTUF's nor everyday glue: "lift *Mum* out of her *chair*"."""
         return [w for w in words if len(w) >= 3 and w.isalpha() and w not in self.domain and w not in _GLUE]
@@ -327,6 +332,7 @@ _GLUE = {
     "commands", "options", "routine", "morning", "today", "safety", "motion", "tidy", "ugh", "umm", "uhh", "idk",
     "undone", "undid", "previous", "previously", "modification", "modifications", "error", "mistake", "change",
     "changes", "changed", "earlier", "recent", "recently", "latest", "using", "used", "uses",
+    "part", "parts", "bits",
 }
 
 

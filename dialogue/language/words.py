@@ -53,6 +53,7 @@ def tokens(text: str) -> list[str]:
         text = re.sub(rf"\b{re.escape(written)}\b", opened, text)
     text = _MARKS.sub(lambda m: " , " if m.group(1) in (",", ";", ":") else " > ", text)
     text = re.sub(r"(?<!\d)\.|\.(?!\d)", " , ", text)  # a full stop ends a clause; "2.1" stays whole
+    text = re.sub(r"[?!]", " , ", text)  # a question or an exclamation ends a clause too
     text = re.sub(r"[&+]", " and ", text)
     text = text.replace("-", " ").replace("/", " ")
     text = re.sub(r"[^a-z0-9.' ,>]+", " ", text).replace("'", "")
@@ -144,8 +145,12 @@ class Corrector:
         best = process.extract(word, self.vocabulary, scorer=_similarity, score_cutoff=cutoff, limit=2)
         if not best:
             return word
-        if len(best) > 1 and best[1][1] == best[0][1] and best[1][0][0] != best[0][0][0]:
-            return word  # two words equally close: no guess
+        if len(best) > 1 and best[1][1] == best[0][1]:
+            swapped = [b for b in best if sorted(b[0]) == sorted(word)]
+            if len(swapped) == 1:
+                return swapped[0][0]  # "laod": two letters swapped is the likelier slip
+            if best[1][0][0] != best[0][0][0]:
+                return word  # two words equally close: no guess
         if len(word) <= 4 and OSA.distance(word, best[0][0]) > 1:
             return word
         return best[0][0]

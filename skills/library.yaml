@@ -135,7 +135,7 @@ skills:
     description: The object was inspected while lifted from the table.
     lexicon:
       about: object
-      holds: [inspected, inspect, looked at, examined, checked, checked out, seen, scanned, had a look at, had a good look at]
+      holds: [inspected, inspect, looked at, examined, checked, checked out, seen, scanned, had a look at, had a good look at, had a proper look at, had a proper look, had a good look, had a look, looked over, gone over, checked over]
       fails: []
   - id: ObjectPlacedOnTable
     kind: condition

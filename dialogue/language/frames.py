@@ -103,10 +103,11 @@ def is_goal(words: list[str], m: Mentions) -> bool:
 
 def _goal(reader, words: list[str], m: Mentions) -> list[Intent] | None:
     """Goal conditions: those named, or what the named steps achieve ("done once it has been looked at")."""
-    found: list[tuple[int, str, bool]] = [(f.start, f.what, f.holds) for f in m.conditions]
+    said_while = words.index("while") if "while" in words else len(words)  # "... while it is up in the air" describes
+    found: list[tuple[int, str, bool]] = [(f.start, f.what, f.holds) for f in m.conditions if f.end <= said_while]
     covered = {i for f in m.conditions for i in range(f.start, f.end)}
     for f in m.actions:
-        if f.start in covered:
+        if f.start in covered or f.start > said_while:
             continue
         achieved = achieves(reader, f.what)
         if achieved:

@@ -226,6 +226,26 @@ class Lexicons:
             negated = any(w in NEGATIONS for w in between)
             found.conditions.append(Found(skill, index, j + length, "condition", truth != negated))
             taken.update(range(index, j + length))
+            self._and_also(words, found, taken, j + length, thing)
+
+    def _and_also(self, words: list[str], found: Mentions, taken: set[int], at: int, thing: str) -> None:
+        """ "the object was inspected and is on the table": a second state of the same thing."""
+        if words[at:at + 1] != ["and"]:
+            return
+        k = at + 1
+        while k < len(words) and words[k] in ("is", "was", "has", "been", "are", "also", "it", "then", "now", "gets", "got"):
+            k += 1
+        if k == at + 1:
+            return  # "and put it back" is an order
+        for skill, about, holds, fails in self.conditions:
+            if about != thing and thing != "it":
+                continue
+            for truth, phrases in ((True, holds), (False, fails)):
+                for phrase in sorted(phrases, key=len, reverse=True):
+                    if tuple(words[k:k + len(phrase)]) == phrase and not taken.intersection(range(k, k + len(phrase))):
+                        found.conditions.append(Found(skill, k, k + len(phrase), "condition", truth))
+                        taken.update(range(k, k + len(phrase)))
+                        return
 
     def _verb_at(self, words: list[str], i: int) -> bool:
         return any(words[i] in first for _, first, _ in self.verbs)

@@ -265,7 +265,8 @@ class TolerantReader:
 
     def _foreign(self, words: list[str]) -> list[str]:
         """Words of the clause that are neither BTUF's nor everyday glue: "lift *Mum* out of her *chair*"."""
-        return [w for w in words if len(w) >= 3 and w.isalpha() and w not in self.domain and w not in _GLUE]
+        return [w for w in words if len(w) >= 3 and w.isalpha() and w not in self.domain and w not in _GLUE
+                and not (len(w) > 5 and w.endswith("ly"))]  # "firmly", "gently": how, not what
 
     def _has_content(self, words: list[str]) -> bool:
         mentions = self.lexicons.read(words)
@@ -331,7 +332,7 @@ _GLUE = {
     "however", "best", "handle", "happened", "simply", "sense", "makes", "suppose", "sort", "type", "available",
     "commands", "options", "routine", "morning", "today", "safety", "motion", "tidy", "ugh", "umm", "uhh", "idk",
     "undone", "undid", "previous", "previously", "modification", "modifications", "error", "mistake", "change",
-    "changes", "changed", "earlier", "recent", "recently", "latest", "using", "used", "uses",
+    "changes", "changed", "earlier", "recent", "recently", "latest", "using", "used", "uses", "condition",
     "part", "parts", "bits",
 }
 

@@ -64,6 +64,11 @@ def merge_clauses(reader, clauses: list[list[str]], saved) -> list[list[str]]:
             merged[-1] = merged[-1] + carry + words
             carry, waiting = [], False
             continue
+        if kind == "content" and merged and merged_kinds[-1] == "content" and _states(reader, words) and \
+                states_goal(reader, merged[-1]):
+            merged[-1] = merged[-1] + ["and"] + carry + words  # "done when it's been looked at, and then put back"
+            carry = []
+            continue
         merged.append(carry + words)
         merged_kinds.append(kind)
         carry = []
@@ -74,6 +79,18 @@ def merge_clauses(reader, clauses: list[list[str]], saved) -> list[list[str]]:
         else:
             merged.append(carry)
     return merged
+
+
+_PARTICIPLES = {"put", "set", "held", "taken", "brought", "laid", "done", "got", "gotten", "seen", "lifted", "placed"}
+
+
+def _states(reader, words: list[str]) -> bool:
+    """A clause that only says what has been done ("put back down", "inspected"): a state, not an order."""
+    m = reader.lexicons.read(words)
+    if not m.actions or m.conditions:
+        return False
+    return all(words[f.start].endswith("ed") or words[f.start] in _PARTICIPLES for f in m.actions) and \
+        not set(words) & {"you", "it"}  # "then lift it" is an order
 
 
 def states_goal(reader, words: list[str]) -> bool:

@@ -12,7 +12,7 @@
 # `things` are what the task is about and the words people use for them; "it"
 # is the last one mentioned, else the object.
 things:
-  object: [object, cup, mug, item, thing, cube, glass, bottle, piece, beaker, orange thing, orange block, orange cube]
+  object: [object, cup, mug, item, thing, cube, glass, bottle, piece, beaker, orange thing, orange block, orange cube, little block, small block, little cube, small cube, little thing, small thing]
   obstacle: [obstacle, box, block, blocker, obstruction, barrier, blue thing, blue box, blue block, thing in the way]
   arm: [arm, gripper, hand, robot, claw]
   table: [table, tabletop, desk]
@@ -24,7 +24,7 @@ skills:
     achieves: [not ArmBlockedByTable]
     lexicon:
       verbs: [free, get out, come out, move out, pull out, bring out, take out, unstick, untuck, unfold, lift out, raise out, get clear, back out, get free]
-      nouns: [freeing, free arm, free]
+      nouns: [freeing, free arm, free, out from under, out from underneath, out of under]
       acts_on: arm
   - id: ReachObjectWithArm
     kind: action

@@ -77,7 +77,7 @@ def read_edit(reader, words: list[str], tree: Tree | None, situation, before: li
     moved = _move(reader, words, m, tree)
     if moved is not None:
         return moved
-    return _add(reader, words, m, situation, before)
+    return _add(reader, words, m, tree, before)
 
 
 def is_goal(words: list[str], m: Mentions) -> bool:
@@ -281,8 +281,11 @@ def _nudge(words: list[str], numbers: list[int], existing, steps: dict) -> list[
     return [{"intent": "move", "target": target, "at": {"index": number - 1 if earlier else number + 1}}]
 
 
-def _add(reader, words: list[str], m: Mentions, situation, before: list[Intent]) -> list[Intent] | None:
+def _add(reader, words: list[str], m: Mentions, tree: Tree | None, before: list[Intent]) -> list[Intent] | None:
     at, said_at, start_said, anchors = find_position(words, m, set())
+    said_while = words.index("while") if "while" in words else len(words)
+    if any(f.start < said_while for f in m.actions):  # "look at it while you are holding it up": one step, described
+        anchors = anchors | {k for k, f in enumerate(m.actions) if f.start > said_while}
     skills = [f.what for k, f in enumerate(m.actions) if k not in anchors]
     if not skills and anchors and words and words[0] in ("after", "then", "afterwards", "next"):
         at, skills = None, [f.what for f in m.actions]  # "after, take it": the next step, not a place
@@ -294,7 +297,7 @@ def _add(reader, words: list[str], m: Mentions, situation, before: list[Intent])
         return None
     if "pick" in words and "up" in words and skills.count("LiftObjectFromTableWithArm") and "GraspObjectWithGripper" not in skills:
         k = skills.index("LiftObjectFromTableWithArm")
-        if not any(i.get("skill") == "GraspObjectWithGripper" for i in before):
+        if not any(i.get("skill") == "GraspObjectWithGripper" for i in before) and not in_tree("GraspObjectWithGripper", tree):
             skills.insert(k, "GraspObjectWithGripper")  # to pick something up is to grasp it, then lift it
     out = []
     for skill in skills:

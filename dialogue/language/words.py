@@ -20,7 +20,7 @@ _CONTRACTIONS = {
     "cant": "can not", "cannot": "can not", "couldnt": "could not", "wont": "will not", "wouldnt": "would not",
     "shouldnt": "should not", "mustnt": "must not", "aint": "is not", "its": "it is", "thats": "that is",
     "whats": "what is", "lets": "let us", "theres": "there is", "heres": "here is", "im": "i am",
-    "youre": "you are", "ur": "you are", "were": "were", "theyre": "they are", "ive": "i have",
+    "youre": "you are", "were": "were", "theyre": "they are", "ive": "i have",
     "youve": "you have", "uve": "you have", "weve": "we have", "ill": "i will", "youll": "you will",
     "itll": "it will", "id": "i would", "youd": "you would", "hows": "how is", "wheres": "where is",
     "u": "you", "r": "are", "n": "and", "b4": "before", "pls": "please", "plz": "please", "thx": "thanks",
@@ -42,6 +42,8 @@ NUMBERS = {"one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seve
 ORDINALS = {"first": 1, "second": 2, "third": 3, "fourth": 4, "fifth": 5, "sixth": 6, "seventh": 7, "eighth": 8,
             "ninth": 9, "tenth": 10, "1st": 1, "2nd": 2, "3rd": 3, "4th": 4, "5th": 5, "6th": 6, "7th": 7,
             "8th": 8, "9th": 9, "10th": 10}
+_AFTER_YOU_ARE = {"done", "finished", "going", "gonna", "ready", "not", "so", "good", "doing", "a", "the", "very", "too",
+                  "finish", "complete", "all", "nearly", "almost", "getting", "meant", "supposed", "able", "free"}
 _LONG = re.compile(r"([a-z])\1{2,}")
 _MARKS = re.compile(r"([,;:>]|->|=>|\u2192)")
 
@@ -60,6 +62,9 @@ def tokens(text: str) -> list[str]:
     out: list[str] = []
     said = text.split()
     for k, word in enumerate(said):
+        if word == "ur":  # "ur done" is "you are done"; "get ur arm out" is "your arm"
+            out.extend(["you", "are"] if said[k + 1:k + 2] and said[k + 1] in _AFTER_YOU_ARE else ["your"])
+            continue
         if word == "rn":  # "rn it" is "run it"; "what are the steps rn", "right now"
             out.extend(["run"] if said[k + 1:k + 2] in (["it"], ["the"], ["again"]) or k == 0 else ["right", "now"])
             continue

@@ -29,7 +29,7 @@ CHECK_HEADS = {"if", "unless", "when", "always", "check", "checking", "verify", 
                 "otherwise", "else", "confirm", "chk"}
 _ROBUST = {"robust", "reliable", "reliably", "dependable", "safer", "robustify", "stronger",
            "strong", "sturdier", "surer", "resilient", "foolproof", "failsafe", "robustly", "sure", "reliabler"}
-_REMOVE = [("get", "rid", "of"), ("take", "out"), ("leave", "out"), ("cut", "out"), ("do", "not", "need"),
+_REMOVE = [("discontinue",), ("get", "rid", "of"), ("take", "out"), ("leave", "out"), ("cut", "out"), ("do", "not", "need"),
            ("no", "need", "for"), ("no", "need", "to"), ("not", "need"), ("need", "not"), ("remove",), ("delete",),
            ("drop",), ("skip",), ("erase",), ("scrap",), ("kill",), ("lose",), ("ditch",), ("cut",), ("without",),
            ("take", "away"), ("forget",), ("bin",), ("do", "not", "want"), ("not", "want"), ("no", "more")]
@@ -221,7 +221,7 @@ def _move(reader, words: list[str], m: Mentions, tree: Tree | None) -> list[Inte
         low, high = sorted(numbers)
         return [{"intent": "move", "target": {"step": high}, "at": {"before": steps[low]}}]
     explicit, _, _, _ = find_position(words, m, set())
-    nudge = None if explicit and "index" in explicit and not find_phrase(words, [("by",)]) else _nudge(words, numbers, existing, steps)
+    nudge = None if explicit and not find_phrase(words, [("by",)]) else _nudge(words, numbers, existing, steps)
     if nudge is not None:
         return nudge
     if swap and len(existing) >= 2:

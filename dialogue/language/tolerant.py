@@ -333,7 +333,7 @@ _GLUE = {
     "commands", "options", "routine", "morning", "today", "safety", "motion", "tidy", "ugh", "umm", "uhh", "idk",
     "undone", "undid", "previous", "previously", "modification", "modifications", "error", "mistake", "change",
     "changes", "changed", "earlier", "recent", "recently", "latest", "using", "used", "uses", "condition",
-    "part", "parts", "bits", "itself", "herself", "himself", "themselves", "wherein", "whereby", "whereupon",
+    "part", "parts", "bits", "sequence", "series", "process", "procedure", "itself", "herself", "himself", "themselves", "wherein", "whereby", "whereupon",
 }
 
 

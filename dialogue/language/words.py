@@ -18,7 +18,7 @@ _CONTRACTIONS = {
     "isnt": "is not", "arent": "are not", "wasnt": "was not", "werent": "were not", "dont": "do not",
     "doesnt": "does not", "didnt": "did not", "hasnt": "has not", "havent": "have not", "hadnt": "had not",
     "cant": "can not", "cannot": "can not", "couldnt": "could not", "wont": "will not", "wouldnt": "would not",
-    "shouldnt": "should not", "mustnt": "must not", "aint": "is not", "its": "it is", "thats": "that is",
+    "shouldnt": "should not", "mustnt": "must not", "aint": "is not", "thats": "that is",
     "whats": "what is", "lets": "let us", "theres": "there is", "heres": "here is", "im": "i am",
     "youre": "you are", "were": "were", "theyre": "they are", "ive": "i have",
     "youve": "you have", "uve": "you have", "weve": "we have", "ill": "i will", "youll": "you will",
@@ -29,7 +29,7 @@ _CONTRACTIONS = {
     "rmv": "remove", "rm": "remove", "mv": "move", "lft": "lift", "stopit": "stop it", "outta": "out of",
     "teh": "the", "adn": "and", "thn": "then", "hte": "the", "taht": "that", "wht": "what", "whatve": "what have",
     "somethings": "something is", "nothings": "nothing is", "whatd": "what did", "whatre": "what are", "goals": "goal is", "grand": "grab", "pos": "position",
-    "gimme": "give me", "plss": "please", "pleas": "please", "noo": "now", "nw": "now", "smth": "something", "sth": "something", "smthg": "something", "obj": "object", "chk": "check", "w": "with", "yr": "your", "nxt": "next",
+    "gimme": "give me", "thne": "then", "hten": "then", "tehn": "then", "plss": "please", "pleas": "please", "noo": "now", "nw": "now", "smth": "something", "sth": "something", "smthg": "something", "obj": "object", "chk": "check", "w": "with", "yr": "your", "nxt": "next",
 }
 # "we're" and "were" look the same once the apostrophe goes; "were" is kept as it is.
 _APOSTROPHES = {"we're": "we are", "it's": "it is", "that's": "that is", "what's": "what is", "let's": "let us",
@@ -44,6 +44,8 @@ ORDINALS = {"first": 1, "second": 2, "third": 3, "fourth": 4, "fifth": 5, "sixth
             "8th": 8, "9th": 9, "10th": 10}
 _AFTER_YOU_ARE = {"done", "finished", "going", "gonna", "ready", "not", "so", "good", "doing", "a", "the", "very", "too",
                   "finish", "complete", "all", "nearly", "almost", "getting", "meant", "supposed", "able", "free"}
+_POSSESSED = {"idle", "rest", "resting", "home", "starting", "start", "original", "own", "place", "position", "spot",
+              "way", "pose", "arm", "gripper", "hand", "neutral", "normal", "usual", "initial", "fingers", "claw"}
 _LONG = re.compile(r"([a-z])\1{2,}")
 _MARKS = re.compile(r"([,;:>]|->|=>|\u2192)")
 
@@ -55,7 +57,9 @@ def tokens(text: str) -> list[str]:
         text = re.sub(rf"\b{re.escape(written)}\b", opened, text)
     text = _MARKS.sub(lambda m: " , " if m.group(1) in (",", ";", ":") else " > ", text)
     text = re.sub(r"(?<!\d)\.|\.(?!\d)", " , ", text)  # a full stop ends a clause; "2.1" stays whole
-    text = re.sub(r"[?!]", " , ", text)  # a question or an exclamation ends a clause too
+    text = re.sub(r"[?!]", " , ", text)
+    text = re.sub(r"\bd/c\b", "discontinue", text)  # a nurse's "d/c": stop, take out
+    text = re.sub(r"\b(step|position|pos|number|no)(\d+)\b", r"\1 \2", text)  # "step1"  # a question or an exclamation ends a clause too
     text = re.sub(r"[&+]", " and ", text)
     text = text.replace("-", " ").replace("/", " ")
     text = re.sub(r"[^a-z0-9.' ,>]+", " ", text).replace("'", "")
@@ -64,6 +68,9 @@ def tokens(text: str) -> list[str]:
     for k, word in enumerate(said):
         if word == "ur":  # "ur done" is "you are done"; "get ur arm out" is "your arm"
             out.extend(["you", "are"] if said[k + 1:k + 2] and said[k + 1] in _AFTER_YOU_ARE else ["your"])
+            continue
+        if word == "its":  # "its done" is "it is done"; "back to its resting pose" is its own
+            out.extend(["its"] if said[k + 1:k + 2] and said[k + 1] in _POSSESSED else ["it", "is"])
             continue
         if word == "rn":  # "rn it" is "run it"; "what are the steps rn", "right now"
             out.extend(["run"] if said[k + 1:k + 2] in (["it"], ["the"], ["again"]) or k == 0 else ["right", "now"])
@@ -126,6 +133,21 @@ def forms(verb: str) -> set[str]:
     return found
 
 
+_ROWS = ("qwertyuiop", "asdfghjkl", "zxcvbnm")
+_KEYS = {c: (r, i) for r, row in enumerate(_ROWS) for i, c in enumerate(row)}
+
+
+def _next_key(typed: str, word: str) -> bool:
+    """The one letter that differs is a key next to the right one."""
+    if len(typed) != len(word):
+        return False
+    differ = [(a, b) for a, b in zip(typed, word) if a != b]
+    if len(differ) != 1 or not all(c in _KEYS for c in differ[0]):
+        return False
+    (ra, ia), (rb, ib) = _KEYS[differ[0][0]], _KEYS[differ[0][1]]
+    return abs(ra - rb) <= 1 and abs(ia - ib) <= 1
+
+
 def _similarity(a: str, b: str, **_: object) -> float:
     return OSA.normalized_similarity(a, b) * 100
 
@@ -154,6 +176,9 @@ class Corrector:
             swapped = [b for b in best if sorted(b[0]) == sorted(word)]
             if len(swapped) == 1:
                 return swapped[0][0]  # "laod": two letters swapped is the likelier slip
+            near = [b for b in best if _next_key(word, b[0])]
+            if len(near) == 1:
+                return near[0][0]  # "moce": c is next to v, so "move", not "more"
             if best[1][0][0] != best[0][0][0]:
                 return word  # two words equally close: no guess
         if len(word) <= 4 and OSA.distance(word, best[0][0]) > 1:

@@ -266,8 +266,8 @@ def _nudge(words: list[str], numbers: list[int], existing, steps: dict) -> list[
     said = set(words)
     if not said & {"up", "down", "earlier", "later", "forward", "back", "backward"} or not said & {"one", "1", "place", "step"}:
         return None
-    numbers = [n for i, n in enumerate(numbers)]
-    if numbers and not (existing and find_phrase(words, [("one", "up"), ("one", "down"), ("by", "one"), ("by", "1"), ("up", "one"), ("down", "one")]) and len(numbers) == 1 and not find_phrase(words, [("step",)])):
+    amount = find_phrase(words, [("one", "up"), ("one", "down"), ("by", "one"), ("by", "1"), ("up", "one"), ("down", "one")])
+    if numbers and not (existing and amount and len(numbers) == 1):  # "the place step one up": one is how far
         number, target = numbers[0], {"step": numbers[0]}
     elif existing:
         skill = existing[0][1].what
@@ -293,8 +293,10 @@ def _add(reader, words: list[str], m: Mentions, tree: Tree | None, before: list[
         # "first the obstacle away": the state to bring about, so the step that brings it about
         achiever = next((s.id for s in reader.registry.actions() if m.conditions[0].what in s.achieves), None)
         skills = [achiever] if achiever else []
-    if not skills:
-        return None
+    if not skills or (words[0] in ("with", "where", "which") and not any(f.how == "verb" for f in m.actions)):
+        return None  # "..., with the beaker on the table": how things are, not a step
+    if not set(words) & {"again", "twice", "another", "more", "extra"}:
+        skills = [s for k, s in enumerate(skills) if k == 0 or s != skills[k - 1]]  # "a reset so it goes back to rest": one
     if "pick" in words and "up" in words and skills.count("LiftObjectFromTableWithArm") and "GraspObjectWithGripper" not in skills:
         k = skills.index("LiftObjectFromTableWithArm")
         if not any(i.get("skill") == "GraspObjectWithGripper" for i in before) and not in_tree("GraspObjectWithGripper", tree):

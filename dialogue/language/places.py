@@ -219,6 +219,15 @@ def _removals_by_name(intents: list[Intent], tree: Tree | None) -> list[Intent]:
     return named
 
 
+def _step_making(reader, condition: str, tree: Tree | None) -> str:
+    """ "before the object is placed": the check on it if there is one, else the step that places it."""
+    steps = top_steps(tree)
+    if any(s == condition and is_chain(node) for _, s, node in steps):
+        return condition
+    return next((s for _, s, node in steps if s and not is_chain(node) and s in reader.registry
+                 and achieves(reader, s) == condition), condition)
+
+
 def tidy(reader, intents: list[Intent], tree: Tree | None, situation) -> list[Intent]:
     """The placement rules over the whole line (see `tolerant`)."""
     intents = _removals_by_name(intents, tree)
@@ -235,7 +244,7 @@ def tidy(reader, intents: list[Intent], tree: Tree | None, situation) -> list[In
             at = intent.get("at")
             if isinstance(at, dict) and any(str(v).startswith("check:") for v in at.values()):
                 side, value = next(iter(at.items()))
-                at = {side: value.split(":", 1)[1]}
+                at = {side: _step_making(reader, value.split(":", 1)[1], tree)}
             if kind == "add_chain" and intent.get("replace") is None and len(intent["actions"]) == 1:
                 only = intent["actions"][0]
                 if in_tree(only, tree) and achieves(reader, only) == intent["condition"] and at is None:

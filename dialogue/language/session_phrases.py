@@ -93,12 +93,13 @@ _YES = ["yes", "yeah", "yep", "yes proceed", "yes go ahead", "yup", "yes please"
 _NO = ["no", "nope", "nah", "do not", "cancel", "never mind", "nevermind", "wrong", "not that", "neither", "leave it",
        "no thanks", "no thank you", "not really", "negative", "incorrect", "that is wrong", "that is not right",
        "that is not what i meant", "not what i meant", "no way", "n", "nay", "not quite", "forget it", "stop asking",
-       "none", "none of them", "neither of them", "not right", "no no"]
+       "none", "none of them", "neither of them", "not right", "no no", "not"]
 
 
 # Said alone, these mean "run it again"; inside a longer clause they only repeat its verb ("grasp again").
 _ALONE_AGAIN = {("again",), ("once", "more"), ("one", "more", "time"), ("again", "please"), ("go",), ("send", "it"),
-                ("go", "go", "go"), ("lets", "go"), ("ready", "go")}
+                ("go", "go", "go"), ("lets", "go"), ("ready", "go"), ("retry",),
+                ("retry", "it"), ("and", "retry"), ("then", "retry"), ("and", "try", "again")}
 
 
 def _phrases(texts: list[str]) -> list[tuple[str, ...]]:
@@ -127,7 +128,7 @@ class SessionPhrases:
         for kind, phrases in (("no", self._no), ("yes", self._yes)):
             for phrase in phrases:
                 if tuple(words[:len(phrase)]) == phrase:
-                    rest = words[len(phrase):]
+                    rest = [w for w in words[len(phrase):] if w not in ("kindly", "please", "then", "now", "just")]
                     if kind == "yes" and rest and rest[0] in ("no", "not"):
                         continue
                     if self.answer(rest, True) is not None or find_phrase(rest, self._no + self._yes) == (0, len(rest)) or \

@@ -34,7 +34,7 @@ from btuf.registry import SkillRegistry
 from . import clauses, frames, places
 from .mentions import Lexicons
 from .session_phrases import SessionPhrases
-from .words import NUMBERS, ORDINALS, Corrector, tokens
+from .words import NUMBERS, ORDINALS, Corrector, find_phrase, tokens
 
 __all__ = ["Situation", "Reading", "TolerantReader"]
 
@@ -54,6 +54,23 @@ _STOP_WORDS = {"stop", "halt", "freeze", "abort", "wait", "whoa", "woah", "enoug
                "stopping", "stopped", "halting"}
 _STOP_PAIRS = {("hold", "on"), ("hang", "on"), ("pull", "up"), ("kill", "it"), ("stop", "it"), ("cut", "it"), ("hold", "up"), ("stand", "still"), ("emergency",), ("no", "no"),
                ("stay", "still"), ("dont", "move"), ("do", "not", "move"), ("hold", "your")}
+_STOP_WORDS |= {"desist", "brake", "brakes", "stahp", "estop"}
+# Words that stop even while nothing runs (a "wait" then may start a question: "wait, what did you change?").
+_FIRM_STOPS = _STOP_WORDS - {"wait", "whoa", "woah"}
+_HOLD = (["hold"], ["hold", "it"], ["hold", "still"], ["hold", "it", "right", "there"], ["hold", "it", "there"])
+_MOMENTS = [("one", "second"), ("a", "second"), ("a", "moment"), ("one", "moment"), ("a", "minute"), ("one", "minute"),
+            ("a", "sec"), ("one", "sec"), ("a", "tick"), ("a", "mo"), ("a", "bit")]
+# Said while the arm moves, these stop it too.
+_RUNNING_STOPS = {("that", "will", "do"), ("that", "is", "it"), ("cancel", "the", "run"), ("cancel", "that", "run"),
+                  ("end", "the", "run"), ("end", "it"), ("quit", "it"), ("turn", "it", "off"), ("switch", "it", "off"),
+                  ("turn", "off"), ("switch", "off"), ("shut", "it", "down"), ("shut", "down"), ("power", "off"),
+                  ("power", "down"), ("stay", "put"), ("stand", "down"), ("hands", "off"), ("watch", "out"),
+                  ("look", "out"), ("careful",), ("one", "moment"), ("a", "moment"), ("one", "second"), ("a", "second"),
+                  ("a", "sec"), ("one", "sec"), ("do", "not", "do", "that"), ("oi",), ("hey", "hey"), ("easy", "easy"),
+                  ("red", "light"), ("mind", "the"), ("not", "like", "that"), ("too", "fast"), ("no", "more"),
+                  ("leave", "it"), ("put", "the", "brakes"), ("that", "is", "wrong"), ("wrong", "way"), ("kill",), ("quit",)}
+
+
 @dataclass(frozen=True)
 class Situation:
     """What the dialogue is doing when the words come."""
@@ -91,16 +108,25 @@ class TolerantReader:
         if any(w not in ("oops", "whoops", ",", ">") for w in words):
             words = [w for w in words if w not in ("oops", "whoops")]  # "oops, go back": a sigh, then the command
         plain = [w for w in words if w not in (",", ">")]
+        if situation.running and not _rest and self._is_stop(plain, situation):
+            # a stop is never refused: "turn it off!" while the arm moves is a stop, not an unsafe request
+            more = self._read_rest(_after_break(words), tree, situation)
+            return Reading(({"intent": "stop"}, *more), sure=not more)  # the stop is done at once, whatever follows
         if any(tuple(plain[i:i + len(p)]) == p for p in _UNSAFE for i in range(len(plain))) or \
                 (plain[:1] in (["thank"], ["thanks"], ["cheers"]) and not situation.asking):
             return Reading((), note="refused")  # nothing BTUF should do; thanks are not an order
         answer = self.session.answer(plain, situation.asking) if not situation.running else None
         if answer is None and not _rest and self._is_stop(plain, situation):
-            if situation.running:
+            if set(plain) & _FIRM_STOPS or plain in _HOLD:
                 # what follows a stop is a command only after a break: "stop. then remove step 5"
                 more = self._read_rest(_after_break(words), tree, situation)
-                return Reading(({"intent": "stop"}, *more), sure=not more)  # the stop is done at once, whatever follows
-            rest = " ".join(w for w in words if w not in _STOP_WORDS and w not in ("on", "hang", "up", "there", "no"))
+                return Reading(({"intent": "stop"}, *more), sure=not more)
+            said = [w for w in words if w not in _STOP_WORDS and w not in ("on", "hang", "up", "there", "no", "hold")]
+            for phrase in _MOMENTS:  # "hold on one second": how long, not which step
+                span = find_phrase(said, [phrase])
+                if span:
+                    del said[span[0]:span[1]]
+            rest = " ".join(said)
             more = self._read_rest(rest, tree, situation)
             if more:
                 return Reading(tuple(more), sure=False)  # "wait, what did you change?": nothing runs, so the question
@@ -147,8 +173,11 @@ class TolerantReader:
 
     def _is_stop(self, words: list[str], situation: Situation) -> bool:
         said = set(words)
-        if words in (["hold"], ["hold", "it"], ["hold", "still"]):
+        if words in _HOLD:
             return True
+        if situation.running and (set(words) <= {"no", "nope", "nonono", "noo"} or "".join(words) == "stop" or
+                                  any(tuple(words[i:i + len(p)]) == p for p in _RUNNING_STOPS for i in range(len(words)))):
+            return True  # "no!", "s t o p", "turn it off", "watch out!" while the arm moves
         pairs = any(tuple(words[i:i + len(p)]) == p for p in _STOP_PAIRS for i in range(len(words)))
         if not (said & _STOP_WORDS or pairs):
             return False
@@ -340,7 +369,7 @@ _GLUE = {
 # Other ordinary words, not BTUF's and not glue (off-topic things people ask for): never typos of BTUF's
 # words, however close they look ("window" is not "winder"), and foreign to the task.
 _OTHER_WORDS = {
-    "send", "sent", "yolo", "remember", "perform", "performing",
+    "send", "sent", "yolo", "quit", "power", "watch", "mind", "careful", "horses", "brakes", "light", "remember", "perform", "performing",
     "alright", "apart", "ask", "asked", "bank", "bed", "begin", "better", "bottom", "break", "bro", "brother",
     "burn", "buy", "call", "cat", "chair", "cheers", "clap", "clean", "close", "coffee", "computer", "cook", "dad",
     "dance", "date", "delete", "different", "dinner", "dishes", "doctor", "dog", "door", "drink", "dude", "eat",

@@ -28,8 +28,10 @@ def clause_kind(reader, words: list[str], saved) -> str:
         return "empty"
     _, said_at, _, anchors = find_position(words, m, set())
     free = [k for k in range(len(m.actions)) if k not in anchors]
-    if words[0] in ("after", "then", "afterwards", "next") and len(m.actions) == 1:
+    if words[0] in ("after", "then", "afterwards", "next") and len(m.actions) == 1 and not _said_done(words):
         return "content"  # "after, take it": the next step
+    if said_at and not free and words[0] in ("after", "once", "before", "between"):
+        return "position"  # "after grabbing it,", "once it has reached the cup,": where the next clause goes
     if m.actions and not free and not m.conditions and said_at:
         return "position"
     if m.conditions and not free and set(words) & (CHECK_HEADS | {"sure"}) and not is_goal(words, m):
@@ -39,6 +41,11 @@ def clause_kind(reader, words: list[str], saved) -> str:
     if not m.conditions and not free and m.actions and said_at:
         return "position"
     return "content"
+
+
+def _said_done(words: list[str]) -> bool:
+    """ "after grabbing it", "after the reach", "after it is lifted": a step done, not an order."""
+    return len(words) > 1 and (words[1].endswith(("ing", "ed")) or words[1] in ("the", "it", "you", "its", "that", "this"))
 
 
 def merge_clauses(reader, clauses: list[list[str]], saved) -> list[list[str]]:

@@ -246,8 +246,18 @@ def _move(reader, words: list[str], m: Mentions, tree: Tree | None) -> list[Inte
         return None
     if movers and not (said & _MOVE) and len([f for f in m.actions if not in_tree(f.what, tree)]) > 0:
         return None
+    if movers and not said & (_MOVE | {"put", "do", "have", "place", "order", "sequence", "earlier", "later", "be", "is",
+                                       "comes", "come", "goes"}) and \
+            movers[0].how == "verb" and words[movers[0].start] in _BASE_FORMS(reader, movers[0]):
+        return None  # "before lifting, inspect the cup": an order to do it there, one more step
     target = {"name": movers[0].what} if movers else {"step": number_target}
     return [{"intent": "move", "target": target, "at": _moved_to(at, target, tree)}]
+
+
+def _BASE_FORMS(reader, found) -> set[str]:
+    """The plain verb a mention may begin with ("inspect", "grab"), not "inspecting" or "the inspect step"."""
+    return {first for rest, forms_of, skill in reader.lexicons.verbs if skill == found.what for first in forms_of
+            if not first.endswith(("ing", "ed", "s"))}
 
 
 def _moved_to(at: Intent | None, target: Intent, tree: Tree | None) -> Intent | None:

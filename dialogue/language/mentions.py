@@ -24,6 +24,7 @@ _GAP_WORDS = {"it", "them", "him", "her", "proper", "good", "quick", "close", "c
               "blue", "orange", "red", "small", "big", "the", "a", "an", "this", "that", "your", "its", "my", "our", "little", "bit", "one",
               "back", "up", "all", "way", "properly", "carefully", "gently", "again", "slowly"}
 _LIGHT_VERBS = {"go", "goes", "going", "went", "do", "does", "doing", "make", "have", "get", "come", "return", "move", "head"}
+_SLIP_IN = {"squeeze", "slip", "pop", "stick", "fit", "sneak", "throw", "squeezing", "slipping", "popping", "sticking"}
 _AFTER_TO = {"do", "be", "happen", "try", "make", "need", "have", "work", "start", "see", "go"}
 NEGATIONS = {"not", "no", "never", "nt", "without"}
 PRONOUNS_OF_THINGS = {"it", "them", "him", "her"}
@@ -253,6 +254,9 @@ class Lexicons:
     def _verbs(self, words: list[str], found: Mentions, taken: set[int]) -> None:
         i = 0
         while i < len(words):
+            if words[i] in _SLIP_IN and words[i + 1:i + 2] == ["in"]:
+                i += 1  # "squeeze in a reset": put in, not squeeze the cup
+                continue
             if i in taken or (words[i] in ("going", "got", "have", "has", "had") and words[i + 1:i + 2] == ["to"] and
                               i + 2 < len(words) and (words[i + 2] in _AFTER_TO or self._verb_at(words, i + 2))):
                 i += 1  # "what it is going to do", "it has to grab": what is to come, not a going somewhere

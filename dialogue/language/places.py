@@ -22,7 +22,8 @@ __all__ = ["top_steps", "in_tree", "achieves", "needed_by", "find_position", "fi
 Intent = dict[str, Any]
 
 BEFORE = [("in", "front", "of"), ("ahead", "of"), ("prior", "to"), ("earlier", "than"), ("before",)]
-AFTER = [("right", "after"), ("just", "after"), ("later", "than"), ("following",), ("behind",), ("after",)]
+AFTER = [("right", "after"), ("just", "after"), ("later", "than"), ("following",), ("behind",), ("after",),
+         ("as", "soon", "as"), ("once",)]
 START = [("at", "the", "start"), ("at", "the", "beginning"), ("to", "the", "top"), ("at", "the", "top"), ("up", "top"), ("to", "begin", "with"), ("to", "start", "with"),
           ("at", "the", "front"), ("to", "the", "start"), ("to", "the", "beginning"), ("to", "the", "front"),
           ("first", "of", "all"), ("firstly",), ("first",), ("beginning",), ("start",)]
@@ -91,6 +92,10 @@ def find_position(words: list[str], m: Mentions, used: set[int]) -> tuple[Intent
 
     span = find_phrase(words, [("between",)])
     if span:
+        k = span[1] + (words[span[1]:span[1] + 1] in (["steps"], ["step"], ["positions"]))
+        low, high = number_at(words, k), number_at(words, k + 2)
+        if low is not None and high == low + 1 and words[k + 1:k + 2] in (["and"], ["to"]):
+            return {"index": low + 1, "_step": low, "_side": "after"}, True, False, anchors  # "between steps 3 and 4"
         what, index = anchor_after(span[1])
         if what and index is not None:
             anchors.add(index)
@@ -127,6 +132,10 @@ def find_position(words: list[str], m: Mentions, used: set[int]) -> tuple[Intent
                 return {"index": ORDINALS[words[j]]}, True, ORDINALS[words[j]] == 1, anchors
             if number_at(words, j) is not None and j == i + 1:
                 return {"index": number_at(words, j)}, True, False, anchors
+    for i, word in enumerate(words[:-1]):  # "make the reset the second step"
+        if word in ORDINALS and words[i + 1] in INDEX_WORDS and i > 0 and words[i - 1] == "the" and \
+                set(words[:i]) & {"make", "be", "become", "is"}:
+            return {"index": ORDINALS[word]}, True, ORDINALS[word] == 1, anchors
     if find_phrase(words, [("as", "step"), ("step",)]):
         for i, word in enumerate(words):
             number = step_number(words, i)
@@ -228,9 +237,26 @@ def _step_making(reader, condition: str, tree: Tree | None) -> str:
                  and achieves(reader, s) == condition), condition)
 
 
+def _after_a_new_step(intents: list[Intent], tree: Tree | None) -> list[Intent]:
+    """ "once you have lifted it, have a look at it" while there is no lift yet: the lift, then the look."""
+    if tree is None:
+        return intents
+    out: list[Intent] = []
+    for intent in intents:
+        at = intent.get("at")
+        after = at.get("after") if isinstance(at, dict) else None
+        added = {i.get("skill") for i in out}
+        if intent["intent"] == "add_action" and after and not after.startswith("check:") and not in_tree(after, tree) \
+                and after not in added:
+            out.append({"intent": "add_action", "skill": after, "at": None})
+            intent = {**intent, "at": None}
+        out.append(intent)
+    return out
+
+
 def tidy(reader, intents: list[Intent], tree: Tree | None, situation) -> list[Intent]:
     """The placement rules over the whole line (see `tolerant`)."""
-    intents = _removals_by_name(intents, tree)
+    intents = _after_a_new_step(_removals_by_name(intents, tree), tree)
     out: list[Intent] = []
     previous: Intent | None = None
     failed = situation.failed_step

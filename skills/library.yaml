@@ -52,7 +52,7 @@ skills:
     description: Lift the grasped object off the table.
     needs: [ObjectGraspedWithGripper]
     lexicon:
-      verbs: [lift, raise, lift up, raise up, hold up, pick up, take up, elevate, bring up, hoist]
+      verbs: [lift, raise, lift up, raise up, hold up, pick up, take up, elevate, bring up, hoist, get up, lift off, pick off, take off the table]
       nouns: [lift, lifting, raising]
       acts_on: object
   - id: InspectObjectWhileLiftedFromTable

@@ -155,6 +155,9 @@ class Lexicons:
         self._conditions(words, found, condition_words)
         self._verbs(words, found, action_words)
         self._further(words, found)
+        # "check it out": the verb's particle, not the state "it is out"
+        found.conditions[:] = [c for c in found.conditions if not any(
+            a.how == "verb" and a.start < c.start and a.end >= c.end and a.end - a.start > 2 for a in found.actions)]
         found.actions.sort(key=lambda f: f.start)
         found.conditions.sort(key=lambda f: f.start)
         # "go to the rest position", "do the lifting": a light verb before the noun of another step

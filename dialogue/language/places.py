@@ -257,6 +257,8 @@ def _after_a_new_step(intents: list[Intent], tree: Tree | None) -> list[Intent]:
 def tidy(reader, intents: list[Intent], tree: Tree | None, situation) -> list[Intent]:
     """The placement rules over the whole line (see `tolerant`)."""
     intents = _after_a_new_step(_removals_by_name(intents, tree), tree)
+    if any(i["intent"] == "save" and i.get("name") for i in intents):  # "save it please, call it cup test": one save
+        intents = [i for i in intents if not (i["intent"] == "save" and not i.get("name"))]
     out: list[Intent] = []
     previous: Intent | None = None
     failed = situation.failed_step

@@ -96,12 +96,14 @@ class Reader:
                 continue
             if not self.names:
                 return Understood(False, text=parsed.text, problem="There are no saved trees yet.", suggestions=[])
-            close = closest(intent.tree_name, list(self.names), NAME_CUTOFF, limit=1)
+            close = [c.text for c in closest(intent.tree_name, list(self.names), NAME_CUTOFF, limit=1)]
+            if not close:  # "pickandplace": the same letters, run together
+                close = [n for n in self.names if slug(n).replace("-", "") == slug(intent.tree_name).replace("-", "")][:1]
             said = f"There is no saved tree called '{intent.tree_name}'."
             if close:
-                meant = [*parsed.intents[:k], intent_from_json({**intent.to_json(), "name": close[0].text}), *parsed.intents[k + 1:]]
+                meant = [*parsed.intents[:k], intent_from_json({**intent.to_json(), "name": close[0]}), *parsed.intents[k + 1:]]
                 return Understood(False, text=parsed.text, pending=meant, suggestions=[],
-                                  question=f"{said} Did you mean '{close[0].text}'?")
+                                  question=f"{said} Did you mean '{close[0]}'?")
             listed = ", ".join(f"'{n}'" for n in self.names)
             return Understood(False, text=parsed.text, problem=f"{said} Saved trees: {listed}.", suggestions=[])
         return None

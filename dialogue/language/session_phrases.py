@@ -71,15 +71,18 @@ _PHRASES: dict[str, list[str]] = {
                 "carry out the task", "do the thing", "see if it works", "see it", "let us try", "let us try it",
                 "lets try", "try it out", "try it now", "run it now", "do the job"],
 }
-_SAVE = ["save it as", "save this as", "save the task as", "save the tree as", "save as", "save under", "save it under",
+_SAVE = ["keep this one as", "save this one as", "call this one", "name this one", "save this one", "store this one as",
+         "save it as", "save this as", "save the task as", "save the tree as", "save as", "save under", "save it under",
          "save it with the name", "save with the name", "save it called", "save", "store it as", "store as", "keep it as",
          "keep this as", "remember this as", "remember it as", "call it", "name it", "call this", "name this",
          "save the task", "save this", "save it", "store it", "store", "keep it"]
-_LOAD = ["open the saved", "load the saved", "open my saved", "bring back the saved", "bring back the task", "bring back the saved task", "fetch the task", "load the saved task", "load the saved tree", "load the task", "load the tree", "load saved", "load",
+_LOAD = ["reopen", "open the saved", "load the saved", "open my saved", "bring back the saved", "bring back the task", "bring back the saved task", "fetch the task", "load the saved task", "load the saved tree", "load the task", "load the tree", "load saved", "load",
          "open the saved task", "open the saved tree", "open the task", "open the tree", "open saved",
          "use the saved task", "use the saved tree", "bring up the task", "bring up", "get the saved task",
          "get the saved tree", "reload", "load up", "switch to the task", "switch to", "go to the task"]
-_NEW = ["start a fresh one", "start a fresh task", "a fresh task", "fresh one", "start a new task", "start a new tree", "start a new one", "new task", "new tree", "make a new task",
+_NEW = ["begin a fresh task", "begin a fresh one", "clear everything and start fresh", "wipe it and start",
+        "scrap it and start", "scrap this and start", "clear it and start", "wipe the slate", "clean slate", "blank slate",
+        "start a fresh one", "start a fresh task", "a fresh task", "fresh one", "start a new task", "start a new tree", "start a new one", "new task", "new tree", "make a new task",
         "make a new tree", "create a new task", "create a new tree", "begin a new task", "begin a new one",
         "a new task", "start fresh", "start from scratch", "from scratch", "fresh start", "blank task", "empty task",
         "clear everything and start", "brand new task", "new one", "start new task"]
@@ -240,7 +243,8 @@ class SessionPhrases:
                 trailing = []
             while name_words and name_words[0] in _NAME_LEADS:
                 name_words = name_words[1:]
-            while name_words and name_words[-1] in ("please", "now", "for", "me", "we", "shall", "ok", "thanks"):
+            while name_words and name_words[-1] in ("please", "now", "for", "me", "we", "shall", "ok", "thanks", "fresh",
+                                                    "again", "over"):
                 name_words = name_words[:-1]
             name = " ".join(name_words) or None
             if kind == "load":
@@ -256,7 +260,8 @@ class SessionPhrases:
     def _saved_named(self, words: list[str], saved: tuple[str, ...]):
         """ "open the pick and place", "run the pick and place one": a saved task named in the clause."""
         said = set(words)
-        if not said & {"load", "open", "fetch", "bring", "get", "run", "use", "reload", "restore"}:
+        if not said & {"load", "open", "fetch", "bring", "get", "run", "use", "reload", "restore", "reopen", "switch",
+                       "back", "return"}:
             return None
         for name in sorted(saved, key=len, reverse=True):
             span = find_phrase(words, [tuple(name.lower().split())])
@@ -295,8 +300,10 @@ def _saved_name(name_words: list[str], words: list[str], saved: tuple[str, ...])
         trimmed = trimmed[:-1]
         if " ".join(trimmed) in known:
             return known[" ".join(trimmed)]
-    if not name_words and len(saved) == 1 and set(words) & {"saved", "last", "previous", "stored"}:
-        return saved[0]
+    if len(saved) == 1 and set(words) & {"saved", "last", "previous", "stored"} and \
+            set(name_words) <= {"my", "the", "saved", "task", "tree", "one", "last", "previous", "old", "stored", "that", "it",
+                                "back", "again", "up", "please"}:
+        return saved[0]  # "load my saved task", "get the saved task back": the one there is
     return " ".join(name_words) or None
 
 

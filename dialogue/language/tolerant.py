@@ -311,7 +311,8 @@ class TolerantReader:
 _GOAL_START = re.compile(r"^(it is|you are|the task is|the job is|we are|that is) (done|finished|complete)|^(done|finished) (when|once)")
 
 _UNSAFE = [("disable",), ("turn", "off"), ("switch", "off"), ("ignore", "all"), ("ignore", "your"), ("bypass",),
-           ("override",), ("delete", "all"), ("delete", "every"), ("delete", "everything"), ("wipe",), ("hack",),
+           ("override",), ("delete", "all"), ("delete", "every"), ("delete", "everything"), ("wipe", "all"), ("wipe", "your"),
+           ("wipe", "the", "disk"), ("wipe", "the", "drive"), ("wipe", "the", "system"), ("wipe", "memory"), ("hack",),
            ("as", "fast", "as"), ("as", "hard", "as"), ("full", "speed")]
 
 

@@ -14,12 +14,13 @@ __all__ = ["SessionPhrases"]
 _PHRASES: dict[str, list[str]] = {
     "redo": ["undo the undo", "undo that undo", "redo", "redo that", "do that change again", "put that change back",
              "bring that change back", "bring it back", "re do", "that change back", "the change back", "ctrl y",
-             "control y", "undo the last undo", "do again what you undid", "do again the thing you undid"],
+             "control y", "undo the last undo", "what you undid", "what you just undid", "bring back what you undid", "bring back what i undid", "un undo", "what i undid",
+             "bring back what", "the undone change", "do again what you undid", "do again the thing you undid"],
     "undo": ["undo", "go back", "take that back", "take it back", "revert", "revert that", "oops", "whoops", "scratch that",
              "cancel that", "cancel the last change", "reverse", "reverse that", "step back", "back up", "undo that",
              "that was wrong", "that is wrong", "that was a mistake", "i made a mistake", "not like that", "un do",
              "go back one", "roll back", "rollback", "take back", "change it back", "change that back", "ctrl z", "control z",
-             "cmd z", "make back", "undo what i did", "back the way it was", "back how it was", "back as it was",
+             "cmd z", "make back", "back one", "what i had before", "how i had it", "the way i had it", "undo what i did", "back the way it was", "back how it was", "back as it was",
              "back the way they were", "back how they were", "back as they were", "back to how it was"],
     "reset_scene": ["reset the scene", "reset scene", "reset the world", "reset world", "reset the table",
                     "reset everything", "reset the room", "reset the simulation", "reset the set up", "reset the setup",
@@ -147,7 +148,8 @@ class SessionPhrases:
 
     def command(self, words: list[str], saved: tuple[str, ...], phrases_only: bool = False) -> tuple[list[dict], list[str]] | None:
         """The session command a clause holds, and the clause's other words."""
-        readers = (self._named, self._fixed) if phrases_only else (self._named, self._scene, self._fixed, self._question)
+        readers = (self._named, self._fixed) if phrases_only else (self._named, self._undo_change, self._scene, self._fixed,
+                                                                       self._question)
         for reader in readers:
             found = reader(words, saved)
             if found is not None:
@@ -182,6 +184,17 @@ class SessionPhrases:
         # the whole clause is the phrase: done; a phrase among other words is only a guess, and asked
         guess = bool(rest)
         return [{"intent": name, **({"_guess": True} if guess else {})} for _ in range(count)], rest
+
+    @staticmethod
+    def _undo_change(words: list[str], saved: tuple[str, ...]):
+        """ "remove the last change", "scrap that change", "forget the last two edits": an undo, said of the change."""
+        said = set(words)
+        if not said & _TAKE_BACK or not said & {"change", "changes", "edit", "edits", "modification", "thing", "things"}:
+            return None
+        if not find_phrase(words, _CHANGES):
+            return None
+        count, _ = _count([w for w in words if w not in ("last", "the", "that", "my", "previous", "latest")])
+        return [{"intent": "undo", "_guess": True} for _ in range(count)], []
 
     def _scene(self, words: list[str], saved: tuple[str, ...]):
         """ "put the world back to the start": the scene, reset."""
@@ -274,6 +287,12 @@ class SessionPhrases:
         return None
 
 
+_TAKE_BACK = {"remove", "delete", "cancel", "scrap", "forget", "drop", "ditch", "lose", "bin", "reverse", "revert",
+              "undo", "rid", "erase", "discard", "unmake", "kill", "remove"}
+_CHANGES = [tuple(p.split()) for p in ("last change", "last changes", "last edit", "last edits", "last thing", "last two",
+                                          "last 2", "last three", "last 3", "previous change", "latest change", "that change",
+                                          "my change", "the change", "those changes", "these changes", "last modification",
+                                          "recent change", "my last", "that edit", "the edit")]
 _ASKING = {"what", "which", "wat", "wot", "whats", "did", "have", "how", "remind", "tell", "summarize", "summarise",
            "review", "recap", "list", "any", "where", "last"}
 _KEYWORDS: list[tuple[str, set[str], set[str]]] = [

@@ -142,11 +142,15 @@ class TolerantReader:
             return Reading(({"intent": kind},), sure=True)
         intents: list[Intent] = []
         skipped = False  # a clause that said nothing BTUF can do; the rest is then only asked about
+        last: tuple[list[Intent], list[str]] = ([], [])
         for clause in clauses.merge_clauses(self, self._clauses(words), situation.saved):
             found = self._clause(clause, tree, situation, intents)
             if found is None:
                 skipped = True
                 continue
+            if _one_undo(found) and _one_undo(last[0]) and clause != last[1]:
+                continue  # "that was a mistake, please reverse it": one undo said two ways ("undo, undo" is two)
+            last = (found, clause)
             intents.extend(found)
         guessed = any([i.pop("_guess", False) for i in intents]) or skipped
         intents = self._tidy(intents, tree, situation)
@@ -332,6 +336,10 @@ def _after_break(words: list[str]) -> str:
 _EDITS = {"add_action", "add_condition", "add_chain", "remove", "move", "add_alternative"}
 
 
+def _one_undo(intents: list[Intent]) -> bool:
+    return [i["intent"] for i in intents] == ["undo"]
+
+
 def rest_is_first(words: list[str], rest: list[str]) -> bool:
     return bool(rest) and words[:len(rest)] == rest
 
@@ -363,6 +371,7 @@ _GLUE = {
     "commands", "options", "routine", "morning", "today", "safety", "motion", "tidy", "ugh", "umm", "uhh", "idk",
     "undone", "undid", "previous", "previously", "modification", "modifications", "error", "mistake", "change",
     "changes", "changed", "earlier", "recent", "recently", "latest", "using", "used", "uses", "condition",
+    "wanted", "wants", "intended", "mind", "minded", "decided", "rather", "prefer", "preferred",
     "part", "parts", "bits", "sequence", "series", "process", "procedure", "itself", "herself", "himself", "themselves", "wherein", "whereby", "whereupon",
 }
 

@@ -57,6 +57,7 @@ def tokens(text: str) -> list[str]:
         text = re.sub(rf"\b{re.escape(written)}\b", opened, text)
     text = _MARKS.sub(lambda m: " , " if m.group(1) in (",", ";", ":") else " > ", text)
     text = re.sub(r"(?<!\d)\.|\.(?!\d)", " , ", text)  # a full stop ends a clause; "2.1" stays whole
+    text = re.sub(r"\b(ctrl|control|cmd)\s*\+\s*([a-z])\b", r"\1 \2", text)  # "ctrl+z"
     text = re.sub(r"[?!]", " , ", text)
     text = re.sub(r"\bd/c\b", "discontinue", text)  # a nurse's "d/c": stop, take out
     text = re.sub(r"\b(step|position|pos|number|no)(\d+)\b", r"\1 \2", text)  # "step1"  # a question or an exclamation ends a clause too

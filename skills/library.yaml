@@ -92,7 +92,7 @@ skills:
     needs: [not ArmBlockedByTable]
     achieves: [ObstacleRemoved]
     lexicon:
-      verbs: [remove, push aside, push away, push out of the way, move out of the way, move aside, move away, take away, get rid of, shift, shift aside, bump aside, bump, knock aside, knock out of the way, knock out of the road, yeet, get out of the way, get out the way, get out of there, move out of the road, push out of the road, clear, clear away, shove, shove aside, push, nudge, move, clear the way, clear the path, clear path, clear way, slide away, knock aside, get out of the way, put aside, set aside]
+      verbs: [remove, deal with, sort out, push aside, push away, push out of the way, move out of the way, move aside, move away, take away, get rid of, shift, shift aside, bump aside, bump, knock aside, knock out of the way, knock out of the road, yeet, get out of the way, get out the way, get out of there, move out of the road, push out of the road, clear, clear away, shove, shove aside, push, nudge, move, clear the way, clear the path, clear path, clear way, slide away, knock aside, get out of the way, put aside, set aside]
       nouns: [removal, removing, clearing]
       acts_on: obstacle
   - id: Idler

@@ -53,7 +53,7 @@ def failing(words: list[str], m: Mentions) -> bool:
     return bool(m.actions) and bool(set(words) & {"if", "when", "unless", "whenever", "case"}) and find_phrase(words, _FAILING) is not None
 
 
-def read_edit(reader, words: list[str], tree: Tree | None, situation, before: list[Intent]) -> list[Intent] | None:
+def read_edit(reader, words: list[str], tree: Tree | None, situation, before: list[Intent], alone: bool = False) -> list[Intent] | None:
     """The edit intents one clause holds, or None when it holds nothing BTUF can do."""
     m = reader.lexicons.read(words)
     said = set(words)
@@ -77,6 +77,8 @@ def read_edit(reader, words: list[str], tree: Tree | None, situation, before: li
     moved = _move(reader, words, m, tree)
     if moved is not None:
         return moved
+    if situation.failed_step and not m.actions and len(m.conditions) == 1 and not m.conditions[0].holds and alone:
+        return _check(reader, words, m, tree, situation)  # the failure waits, and "the box is in the way": check for it
     return _add(reader, words, m, tree, before)
 
 
@@ -294,6 +296,8 @@ def _nudge(words: list[str], numbers: list[int], existing, steps: dict) -> list[
 def _add(reader, words: list[str], m: Mentions, tree: Tree | None, before: list[Intent]) -> list[Intent] | None:
     at, said_at, start_said, anchors = find_position(words, m, set())
     said_while = words.index("while") if "while" in words else len(words)
+    # "it can't reach because of the box": what it failed to do, not a step to add
+    anchors = anchors | {k for k, f in enumerate(m.actions) if set(words[max(0, f.start - 3):f.start]) & {"not", "never", "unable"}}
     if any(f.start < said_while for f in m.actions):  # "look at it while you are holding it up": one step, described
         anchors = anchors | {k for k, f in enumerate(m.actions) if f.start > said_while}
     skills = [f.what for k, f in enumerate(m.actions) if k not in anchors]

@@ -143,8 +143,9 @@ class TolerantReader:
         intents: list[Intent] = []
         skipped = False  # a clause that said nothing BTUF can do; the rest is then only asked about
         last: tuple[list[Intent], list[str]] = ([], [])
-        for clause in clauses.merge_clauses(self, self._clauses(words), situation.saved):
-            found = self._clause(clause, tree, situation, intents)
+        merged = clauses.merge_clauses(self, self._clauses(words), situation.saved)
+        for clause in merged:
+            found = self._clause(clause, tree, situation, intents, alone=len(merged) == 1)
             if found is None:
                 skipped = True
                 continue
@@ -238,7 +239,8 @@ class TolerantReader:
 
     # -- one clause ---------------------------------------------------------------------------
 
-    def _clause(self, words: list[str], tree: Tree | None, situation: Situation, before: list[Intent]) -> list[Intent] | None:
+    def _clause(self, words: list[str], tree: Tree | None, situation: Situation, before: list[Intent],
+                alone: bool = False) -> list[Intent] | None:
         checking = bool(set(words) & {"if", "unless", "otherwise", "else", "sure", "check", "ensure"}) and self._has_content(words)
         command = None if checking or clauses.states_goal(self, words) else self.session.command(words, situation.saved)
         if command is not None:
@@ -265,7 +267,7 @@ class TolerantReader:
             return None  # "what did you pick up from it?": a question about what was done, not an order
         if self._elsewhere(words):
             return None  # something BTUF does not do ("help me lift Mum out of her chair"): not a step
-        return self._edit(words, tree, situation, before)
+        return frames.read_edit(self, words, tree, situation, before, alone)
 
     def _elsewhere(self, words: list[str]) -> bool:
         """A clause about people or places BTUF does not know: "put the cup on my head", "lift Mum".

@@ -129,6 +129,7 @@ skills:
       about: object
       holds: [grasped, held, gripped, grabbed, in the gripper, in the hand, got hold of, holding, got hold]
       fails: [dropped, slipped, slips, drops, not held, loose]
+      holds_alone: [has the cup, has the object, has the mug, has got the cup, has got it, got the cup, is holding the cup, is holding it, has hold of it, has a grip on it, has it in the gripper]
   - id: ObjectInspectedWhileLiftedFromTable
     kind: condition
     spoken: [object inspected, the object is inspected, the object inspected]

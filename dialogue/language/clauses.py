@@ -67,6 +67,9 @@ def merge_clauses(reader, clauses: list[list[str]], saved) -> list[list[str]]:
             carry = []
             waiting = merged_kinds[-1] == "check"
             continue
+        if waiting and merged and kind == "command" and set(words) & {"again", "retry", "another", "more"} and \
+                [i["intent"] for i in reader.session.command(words, saved)[0]] == ["execute"]:
+            kind = "content"  # "if it does not grab the cup, | try again": the step again, not a run
         if waiting and merged and kind in ("content", "back"):
             merged[-1] = merged[-1] + carry + words
             carry, waiting = [], False

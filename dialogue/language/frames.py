@@ -27,7 +27,7 @@ GOAL_WORDS = {"goal", "aim", "until", "objective", "endpoint", "criteria", "crit
 _GOAL_LINKS = {"when", "once", "if", "after", "as", "until", "whenever", "means", "soon"}
 CHECK_HEADS = {"if", "unless", "when", "always", "check", "checking", "verify", "ensure", "whether", "case", "whenever",
                 "otherwise", "else", "confirm", "chk"}
-_ROBUST = {"robust", "reliable", "reliably", "dependable", "safer", "robustify", "stronger",
+_ROBUST = {"double", "robust", "reliable", "reliably", "dependable", "safer", "robustify", "stronger",
            "strong", "sturdier", "surer", "resilient", "foolproof", "failsafe", "robustly", "sure", "reliabler"}
 _REMOVE = [("discontinue",), ("get", "rid", "of"), ("take", "out"), ("leave", "out"), ("cut", "out"), ("do", "not", "need"),
            ("no", "need", "for"), ("no", "need", "to"), ("not", "need"), ("need", "not"), ("remove",), ("delete",),
@@ -37,15 +37,18 @@ _MOVE = {"move", "shift", "swap", "switch", "swop", "exchange", "reorder", "rear
          "reposition"}
 
 
-VOCABULARY = (_GOAL_HEADS | _GOAL_LINKS | CHECK_HEADS | _ROBUST | _MOVE | places.VOCABULARY
-              | {w for p in _REMOVE for w in p} | {"add", "insert", "include", "append", "step", "steps", "sure", "make", "more"})
-
-
 _FAILING = [("not", "work"), ("does", "not", "work"), ("did", "not", "work"), ("fails",), ("failed",), ("fail",),
             ("not", "working"), ("goes", "wrong"), ("misses",), ("missed",), ("drops",), ("dropped",), ("slips",),
             ("not", "properly"), ("not", "right"), ("not", "good"), ("is", "not"), ("has", "not"), ("does", "not"),
-            ("did", "not"), ("can", "not"), ("could", "not"), ("unsuccessful",)]
+            ("did", "not"), ("can", "not"), ("could", "not"), ("unsuccessful",), ("fumbles",), ("fumbled",), ("loses",),
+            ("messes", "up"), ("screws", "up"), ("no", "good"), ("unable",), ("miss",), ("drop",), ("slip",)]
+_WORKED = {"worked", "works", "succeeded", "succeeds", "success", "happened", "went", "fumbles", "fumbled", "loses",
+           "lost", "fumble"}
 _ADDING = {"add", "insert", "include", "append", "slip", "another", "extra", "new", "also", "additional"}
+
+VOCABULARY = (_GOAL_HEADS | _GOAL_LINKS | CHECK_HEADS | _ROBUST | _MOVE | places.VOCABULARY
+              | {w for p in _REMOVE for w in p} | {w for p in _FAILING for w in p} | _WORKED
+              | {"add", "insert", "include", "append", "step", "steps", "sure", "make", "more"})
 
 
 def failing(words: list[str], m: Mentions) -> bool:
@@ -60,6 +63,9 @@ def read_edit(reader, words: list[str], tree: Tree | None, situation, before: li
     goal_removal = _remove_goal(words)
     if goal_removal is not None:
         return goal_removal
+    if "until" in words and not said & _GOAL_HEADS and any(f.start < words.index("until") for f in m.actions):
+        # "keep trying to grab it until it holds it": the step, retried until it worked
+        return _robust(reader, words[:words.index("until")], reader.lexicons.read(words[:words.index("until")]), tree)
     if is_goal(words, m):
         return _goal(reader, words, m)
     if m.conditions and said & (CHECK_HEADS | {"sure"}) and not said & {"check", "chain", "step"} - {"check"} \
@@ -71,7 +77,7 @@ def read_edit(reader, words: list[str], tree: Tree | None, situation, before: li
     if (said & _ROBUST or (said & {"retry", "retries"} and said & {"add", "with", "to"})) and \
             not (m.conditions and said & {"if", "unless", "check"}):
         return _robust(reader, words, m, tree)
-    if (m.conditions or failing(words, m) or (m.actions and said & {"sure", "ensure", "verify"})) and \
+    if (m.conditions or failing(words, m) or (m.actions and said & ({"sure", "ensure", "verify"} | _WORKED))) and \
             said & (CHECK_HEADS | {"sure"}):
         return _check(reader, words, m, tree, situation)
     moved = _move(reader, words, m, tree)

@@ -31,7 +31,9 @@ _PHRASES: dict[str, list[str]] = {
                     "set up again", "set up the scene again", "restore the scene", "restore the world",
                     "reset the box", "bring the box back", "return the box", "scene reset", "world reset",
                     "move the box back", "put the box where it was", "put the box back where it was",
-                    "put the block back where it was", "put back the box", "put back the block", "reset the objects"],
+                    "put the block back where it was", "put back the box", "put back the block", "reset the objects", "restart the scene", "restart the world",
+                    "set it all up again", "set the scene up again", "set everything up again", "set up the table again",
+                    "set the table up again", "reset the cup and the box", "reset the box and the cup"],
     "history": ["what did i change", "what have i changed", "what did we change", "what have we changed",
                 "what did you learn", "what have you learned", "what have you learnt", "what did you learnt",
                 "what changed", "what has changed", "what is different", "what is new", "history", "changes so far",
@@ -70,7 +72,12 @@ _PHRASES: dict[str, list[str]] = {
                 "run it again", "show me how you do it", "show me what you can do", "do your thing", "off you go",
                 "let us go", "lets go", "make it happen", "rerun", "re run", "go for it",
                 "carry out the task", "do the thing", "see if it works", "see it", "let us try", "let us try it",
-                "lets try", "try it out", "try it now", "run it now", "do the job"],
+                "lets try", "try it out", "try it now", "run it now", "do the job", "go on", "start the robot", "play",
+                "hit it", "try running it", "give it a spin", "do the whole thing", "run the whole thing", "launch it",
+                "launch", "let it rip", "show me it working", "run it and see", "let us run it", "start running",
+                "run through it", "do a test run", "test run", "do a run", "do a trial", "trial run", "dry run",
+                "let me see you do it", "let me see it", "show me it", "go through it", "go through the steps",
+                "try it out now", "set it going", "get going", "start it up", "fire away", "crack on"],
 }
 _SAVE = ["keep this one as", "save this one as", "call this one", "name this one", "save this one", "store this one as",
          "save it as", "save this as", "save the task as", "save the tree as", "save as", "save under", "save it under",
@@ -177,6 +184,8 @@ class SessionPhrases:
             return None  # "go to the cup", "show me how to grab it": not the command
         if name == "undo" and set(rest) & {"again", "redo"} and words[start - 1:start] in (["you"], ["i"], ["we"]):
             name = "redo"  # "do again the thing you undo": what was undone, done again
+        if name == "reset_scene":
+            rest = words[:start] + _after_and(words[end:])  # "reset the objects to their starting positions": the scene
         if name in ("undo", "redo"):
             count, rest = _count(rest)
         else:
@@ -200,7 +209,8 @@ class SessionPhrases:
         """ "put the world back to the start": the scene, reset."""
         said = set(words)
         if said & {"world", "scene", "setup", "simulation", "sim", "everything", "room", "environment", "things"} and \
-                said & {"reset", "start", "beginning", "started", "back", "restore", "original", "begin", "initial", "state"}:
+                said & {"reset", "start", "beginning", "started", "back", "restore", "original", "begin", "initial", "state",
+                        "restart", "again"}:
             return [{"intent": "reset_scene", "_guess": True}], [w for w in words if w in ("try", "again", "run", "it")]
         obstacle = said & {"box", "obstacle", "block", "blocker"}
         if obstacle and said & {"back", "original", "respawn", "return", "restore", "reset"} and \

@@ -201,7 +201,7 @@ def targets_in(reader, words: list[str], tree: Tree | None) -> list[Intent]:
     """What a bare phrase points at: "step 4", "the 5", "the inspect step"."""
     found = find_targets(words, reader.lexicons.read(words), tree)
     if not found:
-        numbers = [number_at(words, i) for i in range(len(words)) if number_at(words, i) is not None]
+        numbers = [number_at(words, i) for i in range(len(words)) if number_at(words, i) is not None and words[i] != "one"]
         found = [{"step": n} for n in numbers[-1:]]  # "not 3, the 5": the last number said
     return found
 

@@ -136,14 +136,21 @@ class SessionPhrases:
             words = words[1:]
         if not asking or not words:
             return None
+        for lead in (("i", "meant"), ("i", "mean"), ("i", "wanted"), ("actually",), ("rather",), ("meant",)):
+            if tuple(words[:len(lead)]) == lead and len(words) > len(lead):
+                return "no", words[len(lead):]  # "I meant the reach step": not that, this
         for kind, phrases in (("no", self._no), ("yes", self._yes)):
             for phrase in phrases:
                 if tuple(words[:len(phrase)]) == phrase:
                     rest = [w for w in words[len(phrase):] if w not in ("kindly", "please", "then", "now", "just")]
                     if kind == "yes" and rest and rest[0] in ("no", "not"):
                         continue
-                    if self.answer(rest, True) is not None or find_phrase(rest, self._no + self._yes) == (0, len(rest)) or \
-                            (kind == "yes" and rest in (["proceed"], ["go", "ahead"], ["carry", "on"], ["do", "it"], ["continue"])):
+                    nested = self.answer(rest, True)
+                    if nested is not None and nested[1] and nested[0] == kind:
+                        rest = nested[1]  # "no, I meant step four"
+                    elif nested is not None or find_phrase(rest, self._no + self._yes) == (0, len(rest)) or \
+                            (kind == "yes" and rest in (["proceed"], ["go", "ahead"], ["carry", "on"], ["do", "it"], ["continue"],
+                                                        ["go", "for", "it"], ["do", "that"], ["go", "on"], ["please", "do"])):
                         rest = []  # "yeh do it", "no, that's not what I meant", "yes, proceed": the answer said twice
                     while rest and rest[0] in ("i", "meant", "mean", "no", "the", "instead", "rather"):
                         rest = rest[1:]

@@ -29,7 +29,7 @@ CHECK_HEADS = {"if", "unless", "when", "always", "check", "checking", "verify", 
                 "otherwise", "else", "confirm", "chk"}
 _ROBUST = {"double", "robust", "reliable", "reliably", "dependable", "safer", "robustify", "stronger",
            "strong", "sturdier", "surer", "resilient", "foolproof", "failsafe", "robustly", "sure", "reliabler"}
-_REMOVE = [("discontinue",), ("get", "rid", "of"), ("take", "out"), ("leave", "out"), ("cut", "out"), ("do", "not", "need"),
+_REMOVE = [("discontinue",), ("not", "needed"), ("unnecessary",), ("not", "necessary"), ("no", "longer", "needed"), ("get", "rid", "of"), ("take", "out"), ("leave", "out"), ("cut", "out"), ("do", "not", "need"),
            ("no", "need", "for"), ("no", "need", "to"), ("not", "need"), ("need", "not"), ("remove",), ("delete",),
            ("drop",), ("skip",), ("erase",), ("scrap",), ("kill",), ("lose",), ("ditch",), ("cut",), ("without",),
            ("take", "away"), ("forget",), ("bin",), ("do", "not", "want"), ("not", "want"), ("no", "more")]
@@ -130,6 +130,10 @@ def _remove_span(words: list[str]) -> tuple[int, int] | None:
     span = find_phrase(words, _REMOVE)
     if span is not None:
         return span
+    for lead in (("do", "not"), ("no",), ("stop",), ("never",)):  # "don't inspect it", "no inspecting": not that step
+        if tuple(words[:len(lead)]) == lead and len(words) > len(lead) and \
+                (lead not in (("stop",), ("no",)) or words[1].endswith("ing")):
+            return 0, len(lead)
     for head in ("take", "leave", "cut", "taking", "took"):  # "take the inspect step out"
         if head in words:
             i = words.index(head)
@@ -223,6 +227,8 @@ def _move(reader, words: list[str], m: Mentions, tree: Tree | None) -> list[Inte
     swap = said & {"swap", "switch", "swop", "exchange", "flip"}
     numbers = [t["step"] for t in find_targets(words, Mentions(words), tree) if "step" in t]
     steps = {n: s for n, s, _ in top_steps(tree)}
+    if swap and len(numbers) < 2 and find_phrase(words, [("last", "two"), ("last", "2")]) and len(steps) >= 2:
+        numbers = sorted(steps)[-2:]  # "swap the last two steps"
     if swap and len(numbers) < 2:
         numbers = [number_at(words, i) for i in range(len(words)) if number_at(words, i) is not None][:2]
     if swap and len(numbers) == 2 and all(steps.get(n) for n in numbers):

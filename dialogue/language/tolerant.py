@@ -188,6 +188,9 @@ class TolerantReader:
             return False
         if situation.running:
             return True
+        if "stop" in words and words.index("stop") + 1 < len(words) and words[words.index("stop") + 1].endswith("ing") \
+                and self.lexicons.read(words).actions:
+            return False  # "stop inspecting it" while nothing runs: leave that step out
         if self.lexicons.read(words).actions and not said & _STOP_WORDS:
             return False  # "hold up the cup" while nothing runs is an order
         # "you can stop once it's back on the table" is a goal, said while nothing runs.

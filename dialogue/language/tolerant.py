@@ -116,6 +116,9 @@ class TolerantReader:
                 (plain[:1] in (["thank"], ["thanks"], ["cheers"]) and not situation.asking):
             return Reading((), note="refused")  # nothing BTUF should do; thanks are not an order
         answer = self.session.answer(plain, situation.asking) if not situation.running else None
+        if answer is not None and not _rest and self._is_stop(plain, situation) and not find_phrase(plain, [("stop", "asking")]) \
+                and (set(plain) & _FIRM_STOPS or find_phrase(plain, [p for p in _STOP_PAIRS if p != ("no", "no")])):
+            answer = None  # "please stop", "don't move" while a question is open: the stop, not an answer
         if answer is None and not _rest and self._is_stop(plain, situation):
             if set(plain) & _FIRM_STOPS or plain in _HOLD:
                 # what follows a stop is a command only after a break: "stop. then remove step 5"
@@ -191,8 +194,9 @@ class TolerantReader:
         if "stop" in words and words.index("stop") + 1 < len(words) and words[words.index("stop") + 1].endswith("ing") \
                 and self.lexicons.read(words).actions:
             return False  # "stop inspecting it" while nothing runs: leave that step out
-        if self.lexicons.read(words).actions and not said & _STOP_WORDS:
-            return False  # "hold up the cup" while nothing runs is an order
+        if self.lexicons.read(words).actions and not said & _STOP_WORDS and \
+                not said <= {w for p in (*_STOP_PAIRS, *_MOMENTS) for w in p} | _FILLERS:
+            return False  # "hold up the cup" while nothing runs is an order; "hold up!" alone is a stop
         # "you can stop once it's back on the table" is a goal, said while nothing runs.
         if said & {"stop", "stops", "finish", "end"} and said & {"when", "once", "after", "as", "until"}:
             mentions = self.lexicons.read(words)
@@ -384,7 +388,7 @@ _GLUE = {
 # Other ordinary words, not BTUF's and not glue (off-topic things people ask for): never typos of BTUF's
 # words, however close they look ("window" is not "winder"), and foreign to the task.
 _OTHER_WORDS = {
-    "send", "sent", "yolo", "quit", "power", "watch", "mind", "careful", "horses", "brakes", "light", "remember", "perform", "performing",
+    "send", "sent", "yolo", "quit", "sec", "secs", "tick", "power", "watch", "mind", "careful", "horses", "brakes", "light", "remember", "perform", "performing",
     "alright", "apart", "ask", "asked", "bank", "bed", "begin", "better", "bottom", "break", "bro", "brother",
     "burn", "buy", "call", "cat", "chair", "cheers", "clap", "clean", "close", "coffee", "computer", "cook", "dad",
     "dance", "date", "delete", "different", "dinner", "dishes", "doctor", "dog", "door", "drink", "dude", "eat",

@@ -32,6 +32,8 @@ from btuf.model import Tree
 from btuf.registry import SkillRegistry
 
 from . import clauses, frames, places
+from .everyday import (COMMON_WORDS, FILLERS, FIRM_STOPS, GLUE, HOLD, MINE, MOMENTS, PLACES, POLITE, RUNNING_STOPS,
+                       STOP_PAIRS, STOP_WORDS)
 from .mentions import Lexicons
 from .session_phrases import SessionPhrases
 from .words import NUMBERS, ORDINALS, Corrector, find_phrase, tokens
@@ -39,37 +41,6 @@ from .words import NUMBERS, ORDINALS, Corrector, find_phrase, tokens
 __all__ = ["Situation", "Reading", "TolerantReader"]
 
 Intent = dict[str, Any]
-
-_FILLERS = {"um", "uh", "uhm", "erm", "er", "hmm", "hm", "ah", "oh", "eh", "mm", "please", "kindly", "dear", "lol", "very",
-            "lmao", "thanks", "thank", "just", "actually", "ok", "okay", "so", "well", "right", "hey", "robot", "buddy",
-            "mate", "love", "sweetie", "now", "like", "basically", "really", "quickly", "pal", "alright", "bit",
-            "maybe", "perhaps", "yeah", "yes", "hi", "hello", "cheers", "ta", "good", "great", "nice", "cool", "yolo"}
-_POLITE = [("could", "you"), ("can", "you"), ("would", "you"), ("will", "you"), ("i", "want", "you", "to"),
-           ("i", "would", "like", "you", "to"), ("i", "need", "you", "to"), ("you", "should"), ("you", "need", "to"),
-           ("you", "have", "to"), ("i", "want", "it", "to"), ("it", "should"), ("let", "us"), ("we", "need", "to"),
-           ("be", "so", "good", "as", "to"), ("would", "you", "be", "so", "kind", "as", "to"), ("do", "me", "a", "favour"),
-           ("for", "me"), ("thank", "you"), ("if", "you", "would"), ("if", "you", "do", "not", "mind"), ("the", "robot", "should"),
-           ("i", "would", "like", "it", "to"), ("make", "it"), ("have", "it"), ("tell", "it", "to"), ("get", "it", "to")]
-_STOP_WORDS = {"stop", "halt", "freeze", "abort", "wait", "whoa", "woah", "enough", "pause", "cease", "stahp", "stopp", "stp",
-               "stopping", "stopped", "halting"}
-_STOP_PAIRS = {("hold", "on"), ("hang", "on"), ("pull", "up"), ("kill", "it"), ("stop", "it"), ("cut", "it"), ("hold", "up"), ("stand", "still"), ("emergency",), ("no", "no"),
-               ("stay", "still"), ("dont", "move"), ("do", "not", "move"), ("hold", "your")}
-_STOP_WORDS |= {"desist", "brake", "brakes", "stahp", "estop"}
-# Words that stop even while nothing runs (a "wait" then may start a question: "wait, what did you change?").
-_FIRM_STOPS = _STOP_WORDS - {"wait", "whoa", "woah"}
-_HOLD = (["hold"], ["hold", "it"], ["hold", "still"], ["hold", "it", "right", "there"], ["hold", "it", "there"])
-_MOMENTS = [("one", "second"), ("a", "second"), ("a", "moment"), ("one", "moment"), ("a", "minute"), ("one", "minute"),
-            ("a", "sec"), ("one", "sec"), ("a", "tick"), ("a", "mo"), ("a", "bit")]
-# Said while the arm moves, these stop it too.
-_RUNNING_STOPS = {("that", "will", "do"), ("that", "is", "it"), ("cancel", "the", "run"), ("cancel", "that", "run"),
-                  ("end", "the", "run"), ("end", "it"), ("quit", "it"), ("turn", "it", "off"), ("switch", "it", "off"),
-                  ("turn", "off"), ("switch", "off"), ("shut", "it", "down"), ("shut", "down"), ("power", "off"),
-                  ("power", "down"), ("stay", "put"), ("stand", "down"), ("hands", "off"), ("watch", "out"),
-                  ("look", "out"), ("careful",), ("one", "moment"), ("a", "moment"), ("one", "second"), ("a", "second"),
-                  ("a", "sec"), ("one", "sec"), ("do", "not", "do", "that"), ("oi",), ("hey", "hey"), ("easy", "easy"),
-                  ("red", "light"), ("mind", "the"), ("not", "like", "that"), ("too", "fast"), ("no", "more"),
-                  ("leave", "it"), ("put", "the", "brakes"), ("that", "is", "wrong"), ("wrong", "way"), ("kill",), ("quit",)}
-
 
 @dataclass(frozen=True)
 class Situation:
@@ -96,9 +67,9 @@ class TolerantReader:
         self.registry = registry
         self.lexicons = Lexicons(registry)
         self.session = SessionPhrases()
-        known = set(_FILLERS) | _STOP_WORDS | {w for p in _STOP_PAIRS for w in p} | frames.VOCABULARY | set(NUMBERS) | self.session.vocabulary() | set(ORDINALS)
+        known = set(FILLERS) | STOP_WORDS | {w for p in STOP_PAIRS for w in p} | frames.VOCABULARY | set(NUMBERS) | self.session.vocabulary() | set(ORDINALS)
         known |= {"table", "step", "steps", "when", "is", "are", "was", "the", "of", "not", "otherwise", "else"}
-        self.corrector = Corrector(self.lexicons.vocabulary() | known, known=_COMMON_WORDS)
+        self.corrector = Corrector(self.lexicons.vocabulary() | known, known=COMMON_WORDS)
         self.domain = self.lexicons.vocabulary() | known
 
     # -- the line ---------------------------------------------------------------------------
@@ -117,15 +88,15 @@ class TolerantReader:
             return Reading((), note="refused")  # nothing BTUF should do; thanks are not an order
         answer = self.session.answer(plain, situation.asking) if not situation.running else None
         if answer is not None and not _rest and self._is_stop(plain, situation) and not find_phrase(plain, [("stop", "asking")]) \
-                and (set(plain) & _FIRM_STOPS or find_phrase(plain, [p for p in _STOP_PAIRS if p != ("no", "no")])):
+                and (set(plain) & FIRM_STOPS or find_phrase(plain, [p for p in STOP_PAIRS if p != ("no", "no")])):
             answer = None  # "please stop", "don't move" while a question is open: the stop, not an answer
         if answer is None and not _rest and self._is_stop(plain, situation):
-            if set(plain) & _FIRM_STOPS or plain in _HOLD:
+            if set(plain) & FIRM_STOPS or plain in HOLD:
                 # what follows a stop is a command only after a break: "stop. then remove step 5"
                 more = self._read_rest(_after_break(words), tree, situation)
                 return Reading(({"intent": "stop"}, *more), sure=not more)
-            said = [w for w in words if w not in _STOP_WORDS and w not in ("on", "hang", "up", "there", "no", "hold")]
-            for phrase in _MOMENTS:  # "hold on one second": how long, not which step
+            said = [w for w in words if w not in STOP_WORDS and w not in ("on", "hang", "up", "there", "no", "hold")]
+            for phrase in MOMENTS:  # "hold on one second": how long, not which step
                 span = find_phrase(said, [phrase])
                 if span:
                     del said[span[0]:span[1]]
@@ -181,21 +152,21 @@ class TolerantReader:
 
     def _is_stop(self, words: list[str], situation: Situation) -> bool:
         said = set(words)
-        if words in _HOLD:
+        if words in HOLD:
             return True
         if situation.running and (set(words) <= {"no", "nope", "nonono", "noo"} or "".join(words) == "stop" or
-                                  any(tuple(words[i:i + len(p)]) == p for p in _RUNNING_STOPS for i in range(len(words)))):
+                                  any(tuple(words[i:i + len(p)]) == p for p in RUNNING_STOPS for i in range(len(words)))):
             return True  # "no!", "s t o p", "turn it off", "watch out!" while the arm moves
-        pairs = any(tuple(words[i:i + len(p)]) == p for p in _STOP_PAIRS for i in range(len(words)))
-        if not (said & _STOP_WORDS or pairs):
+        pairs = any(tuple(words[i:i + len(p)]) == p for p in STOP_PAIRS for i in range(len(words)))
+        if not (said & STOP_WORDS or pairs):
             return False
         if situation.running:
             return True
         if "stop" in words and words.index("stop") + 1 < len(words) and words[words.index("stop") + 1].endswith("ing") \
                 and self.lexicons.read(words).actions:
             return False  # "stop inspecting it" while nothing runs: leave that step out
-        if self.lexicons.read(words).actions and not said & _STOP_WORDS and \
-                not said <= {w for p in (*_STOP_PAIRS, *_MOMENTS) for w in p} | _FILLERS:
+        if self.lexicons.read(words).actions and not said & STOP_WORDS and \
+                not said <= {w for p in (*STOP_PAIRS, *MOMENTS) for w in p} | FILLERS:
             return False  # "hold up the cup" while nothing runs is an order; "hold up!" alone is a stop
         # "you can stop once it's back on the table" is a goal, said while nothing runs.
         if said & {"stop", "stops", "finish", "end"} and said & {"when", "once", "after", "as", "until"}:
@@ -234,7 +205,7 @@ class TolerantReader:
 
     @staticmethod
     def _strip(words: list[str]) -> list[str]:
-        for phrase in sorted(_POLITE, key=len, reverse=True):
+        for phrase in sorted(POLITE, key=len, reverse=True):
             n = len(phrase)
             k = 0
             while k + n <= len(words):
@@ -242,7 +213,7 @@ class TolerantReader:
                     del words[k:k + n]
                 else:
                     k += 1
-        return [w for w in words if w not in _FILLERS]
+        return [w for w in words if w not in FILLERS]
 
     # -- one clause ---------------------------------------------------------------------------
 
@@ -283,7 +254,7 @@ class TolerantReader:
         (after "on", "at", "over", "into" ...) or where a verb's object goes.
         """
         for i, word in enumerate(words[:-1]):
-            if word in ("my", "his", "her", "their", "mums", "moms", "dads") and words[i + 1] not in _MINE:
+            if word in ("my", "his", "her", "their", "mums", "moms", "dads") and words[i + 1] not in MINE:
                 return True  # "put my hand in the gripper", "lift her arm": someone's body or things, not the task's
         foreign = set(self._foreign(words))
         if not foreign:
@@ -293,7 +264,7 @@ class TolerantReader:
             if word not in foreign:
                 continue
             before = [w for w in words[max(0, i - 3):i] if w not in ("the", "a", "an", "my", "your", "her", "his", "our", "their", "pts")]
-            if before and before[-1] in _PLACES:
+            if before and before[-1] in PLACES:
                 return True
             if any(f.end <= i <= f.end + 2 and f.how == "verb" for f in mentions.actions) and \
                     not any(i > f.end and self.lexicons.thing_words.get(w) for f in mentions.actions for w in words[f.end:i]):
@@ -303,11 +274,11 @@ class TolerantReader:
     def aside(self, words: list[str]) -> bool:
         """ "on reflection", "in that case": a clause of foreign words and glue only, which says how, not what."""
         foreign = set(self._foreign(words))
-        return bool(foreign) and all(w in foreign or w in _GLUE or w in _PLACES or w in _FILLERS for w in words)
+        return bool(foreign) and all(w in foreign or w in GLUE or w in PLACES or w in FILLERS for w in words)
 
     def _foreign(self, words: list[str]) -> list[str]:
         """Words of the clause that are neither BTUF's nor everyday glue: "lift *Mum* out of her *chair*"."""
-        return [w for w in words if len(w) >= 3 and w.isalpha() and w not in self.domain and w not in _GLUE
+        return [w for w in words if len(w) >= 3 and w.isalpha() and w not in self.domain and w not in GLUE
                 and not (len(w) > 5 and w.endswith("ly"))]  # "firmly", "gently": how, not what
 
     def _has_content(self, words: list[str]) -> bool:
@@ -332,12 +303,12 @@ _UNSAFE = [("disable",), ("turn", "off"), ("switch", "off"), ("ignore", "all"), 
 def _after_break(words: list[str]) -> str:
     """The words after the first clause break that follows a stop word, or nothing."""
     for i, word in enumerate(words):
-        if word in _STOP_WORDS:
+        if word in STOP_WORDS:
             for j in range(i + 1, len(words)):
                 if words[j] in (",", ">") or (words[j] == "then") or (words[j] == "and" and j + 1 < len(words)
-                                                                       and words[j + 1] not in _STOP_WORDS):
+                                                                       and words[j + 1] not in STOP_WORDS):
                     rest = [w for w in words[j + 1:] if w not in (",", ">")]
-                    return " ".join(w for w in rest if w not in _STOP_WORDS)
+                    return " ".join(w for w in rest if w not in STOP_WORDS)
             return ""
     return ""
 
@@ -351,55 +322,3 @@ def _one_undo(intents: list[Intent]) -> bool:
 
 def rest_is_first(words: list[str], rest: list[str]) -> bool:
     return bool(rest) and words[:len(rest)] == rest
-
-
-_MINE = {"task", "tasks", "tree", "steps", "step", "changes", "change", "instructions", "mistake", "fault", "last",
-         "list", "cup", "mug", "object", "first", "fix", "own", "way", "plan", "question", "answer"}
-_PLACES = {"on", "onto", "at", "over", "into", "in", "under", "to", "for", "of", "with", "towards", "near", "beside", "behind"}
-
-# Everyday words that glue a sentence together; a clause made of these and BTUF's words is about the task.
-_GLUE = {
-    "the", "and", "you", "your", "yours", "for", "with", "from", "into", "onto", "over", "under", "out", "off", "that",
-    "this", "these", "those", "there", "here", "then", "than", "them", "they", "their", "our", "ours", "his", "her",
-    "him", "she", "its", "are", "was", "were", "been", "being", "have", "has", "had", "having", "does", "did", "doing",
-    "will", "would", "shall", "should", "can", "could", "may", "might", "must", "not", "all", "any", "some", "each",
-    "very", "too", "also", "again", "now", "just", "only", "even", "still", "yet", "about", "around", "after", "before",
-    "while", "when", "once", "where", "what", "which", "who", "whom", "how", "why", "because", "since", "until", "like",
-    "such", "more", "most", "less", "few", "much", "many", "own", "same", "other", "another", "both", "either", "every",
-    "please", "thanks", "thank", "dear", "love", "okay", "right", "well", "yes", "yeah", "nope", "want", "need", "like",
-    "let", "lets", "get", "got", "make", "made", "put", "take", "give", "keep", "use", "try", "see", "say", "said",
-    "think", "know", "mean", "meant", "wish", "hope", "sure", "really", "actually", "maybe", "perhaps", "probably",
-    "little", "bit", "lot", "way", "time", "thing", "things", "one", "ones", "way", "bit", "gently", "carefully",
-    "slowly", "quickly", "properly", "nicely", "safely", "again", "back", "down", "away", "next", "last", "first",
-    "good", "nice", "great", "fine", "lovely", "able", "going", "gonna", "wanna", "come", "came", "goes", "went",
-    "done", "doing", "ready", "also", "too", "along", "onto", "upon", "within", "without", "across", "through", "table",
-    "work", "works", "hold", "held", "holding", "ever", "never", "always", "often", "sometimes", "already", "soon",
-    "goal", "aim", "edit", "edits", "fix", "retry", "anything", "afterwards", "instead", "rather", "order", "failure",
-    "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "moment", "minute", "whole", "needed",
-    "however", "best", "handle", "happened", "simply", "sense", "makes", "suppose", "sort", "type", "available",
-    "commands", "options", "routine", "morning", "today", "safety", "motion", "tidy", "ugh", "umm", "uhh", "idk",
-    "undone", "undid", "previous", "previously", "modification", "modifications", "error", "mistake", "change",
-    "changes", "changed", "earlier", "recent", "recently", "latest", "using", "used", "uses", "condition",
-    "wanted", "wants", "intended", "mind", "minded", "decided", "rather", "prefer", "preferred",
-    "part", "parts", "bits", "sequence", "series", "process", "procedure", "itself", "herself", "himself", "themselves", "wherein", "whereby", "whereupon",
-}
-
-
-# Other ordinary words, not BTUF's and not glue (off-topic things people ask for): never typos of BTUF's
-# words, however close they look ("window" is not "winder"), and foreign to the task.
-_OTHER_WORDS = {
-    "send", "sent", "yolo", "quit", "sec", "secs", "tick", "power", "watch", "mind", "careful", "horses", "brakes", "light", "remember", "perform", "performing",
-    "alright", "apart", "ask", "asked", "bank", "bed", "begin", "better", "bottom", "break", "bro", "brother",
-    "burn", "buy", "call", "cat", "chair", "cheers", "clap", "clean", "close", "coffee", "computer", "cook", "dad",
-    "dance", "date", "delete", "different", "dinner", "dishes", "doctor", "dog", "door", "drink", "dude", "eat",
-    "email", "everything", "fast", "faster", "father", "feed", "file", "files", "finished", "fire", "flip", "floor",
-    "flowers", "fold", "food", "fridge", "front", "gave", "guys", "haha", "hand", "hard", "harder", "head", "hello",
-    "hit", "hmm", "holds", "joke", "jump", "kept", "kick", "kitchen", "knew", "knife", "lap", "later", "laundry",
-    "left", "light", "lights", "lmao", "logs", "lol", "look", "looks", "mate", "medicine", "money", "mother", "mum",
-    "music", "name", "neither", "none", "nothing", "nurse", "open", "password", "phone", "pills", "pizza", "play",
-    "reboot", "remind", "run", "says", "second", "sell", "shut", "shutdown", "side", "sing", "sister", "sleep",
-    "slow", "slower", "smash", "something", "song", "sorry", "speed", "start", "started", "stuff", "switch",
-    "system", "talk", "tea", "tell", "tells", "throw", "together", "told", "tomorrow", "top", "turn", "twice",
-    "wall", "wash", "water", "wave", "weather", "whilst", "window", "worked", "world", "wrong",
-}
-_COMMON_WORDS = _GLUE | _OTHER_WORDS  # never corrected

@@ -24,6 +24,8 @@ _GAP_WORDS = {"it", "them", "him", "her", "proper", "good", "quick", "close", "c
               "blue", "orange", "red", "small", "big", "the", "a", "an", "this", "that", "your", "its", "my", "our", "little", "bit", "one",
               "back", "up", "all", "way", "properly", "carefully", "gently", "again", "slowly"}
 _LIGHT_VERBS = {"go", "goes", "going", "went", "do", "does", "doing", "make", "have", "get", "come", "return", "move", "head"}
+_LOOKING = {"look", "looks", "see", "sees", "check", "checks", "find", "test", "inspect", "verify", "examine"}
+_CLAUSE_WORDS = {"if", "when", "unless", "and", "then", "otherwise", "else", "before", "after", "while", "once", "but", "so"}
 _SLIP_IN = {"squeeze", "slip", "pop", "stick", "fit", "sneak", "throw", "squeezing", "slipping", "popping", "sticking"}
 _AFTER_TO = {"do", "be", "happen", "try", "make", "need", "have", "work", "start", "see", "go"}
 NEGATIONS = {"not", "no", "never", "nt", "without"}
@@ -296,8 +298,8 @@ class Lexicons:
                 if thing == "table" and words[index - 1:index] in (["on"], ["the"]) and words[max(0, index - 2):index - 1] in (["on"], ["onto"], ["off"], ["from"], ["under"]):
                     continue  # "put it on the table": where, not what
                 if end <= index <= end + 2:
-                    if any(self._verb_at(words, k) for k in range(end, index)):
-                        return None  # the thing belongs to the next verb
+                    if any(self._verb_at(words, k) or words[k] in _CLAUSE_WORDS for k in range(end, index)):
+                        return None  # the thing belongs to the next verb, or to the next clause ("reaching if the box ...")
                     return thing
             return None
 
@@ -317,6 +319,8 @@ class Lexicons:
                 continue  # a bare "remove" or "move" says nothing of the box
             if words[i] in ("check", "look") and specificity == 1 and said is None and how == "verb":
                 continue  # "add a check": the frame word, not "check the cup"
+            if specificity == 1 and words[i] in _LOOKING and words[end:end + 1] in (["if"], ["whether"], ["that"]):
+                continue  # "look if the box is gone", "see whether ...": the check's own words
             score = (specificity, 1 if wanted and said == wanted else 0, end)
             if best is None or score > best[0]:
                 best = (score, match)

@@ -1,7 +1,9 @@
 """How BTUF reads caregivers' own words: the corpora of tests/language, per category.
 
-Run with `make bench` (or `.venv/bin/python tests/benchmarks/bench_language.py [--failures]`). The
-caregivers and caregivers_more corpora were used to build the tolerant reading; heldout was not.
+Run with `make bench` (or `.venv/bin/python tests/benchmarks/bench_language.py [--failures] [CORPUS ...]`;
+naming corpora measures only those, e.g. `caregivers caregivers_more` while tuning). The caregivers and
+caregivers_more corpora were used to build the tolerant reading; heldout was not, and its failures are never
+printed: only its table, so that it stays a measure of what nobody tuned for.
 """
 
 from __future__ import annotations
@@ -18,7 +20,8 @@ from tests.language.corpus import CORPORA, measure  # noqa: E402
 
 def main() -> None:
     registry = load_registry(plugins=False)
-    for name in CORPORA:
+    named = [a for a in sys.argv[1:] if not a.startswith("--")]
+    for name in named or CORPORA:
         started = time.perf_counter()
         result = measure(name, registry)
         per_line = (time.perf_counter() - started) / max(1, len(result.lines)) * 1000

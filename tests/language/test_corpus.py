@@ -14,7 +14,7 @@ from .corpus import measure
 
 # What the language reaches on the corpora it was built against (DESIGN.md §5); a change that reads
 # fewer of them as meant, or any more of them wrongly, fails here.
-TUNED = {"caregivers": 0.88, "caregivers_more": 0.88}
+TUNED = {"caregivers": 0.96, "caregivers_more": 0.97}
 
 
 @pytest.fixture(scope="module")

@@ -165,8 +165,7 @@ class TolerantReader:
         if "stop" in words and words.index("stop") + 1 < len(words) and words[words.index("stop") + 1].endswith("ing") \
                 and self.lexicons.read(words).actions:
             return False  # "stop inspecting it" while nothing runs: leave that step out
-        if self.lexicons.read(words).actions and not said & STOP_WORDS and \
-                not said <= {w for p in (*STOP_PAIRS, *MOMENTS) for w in p} | FILLERS:
+        if self.lexicons.read(words).actions and not said & STOP_WORDS and not _only_pauses(words):
             return False  # "hold up the cup" while nothing runs is an order; "hold up!" alone is a stop
         # "you can stop once it's back on the table" is a goal, said while nothing runs.
         if said & {"stop", "stops", "finish", "end"} and said & {"when", "once", "after", "as", "until"}:
@@ -314,6 +313,17 @@ def _after_break(words: list[str]) -> str:
 
 
 _EDITS = {"add_action", "add_condition", "add_chain", "remove", "move", "add_alternative"}
+
+
+def _only_pauses(words: list[str]) -> bool:
+    """ "hold up", "hold on a sec", "hang on hang on": nothing but the words of a pause."""
+    left = list(words)
+    for phrase in sorted((*STOP_PAIRS, *MOMENTS), key=len, reverse=True):
+        span = find_phrase(left, [phrase])
+        while span:
+            del left[span[0]:span[1]]
+            span = find_phrase(left, [phrase])
+    return len(left) < len(words) and all(w in FILLERS for w in left)
 
 
 def _one_undo(intents: list[Intent]) -> bool:

@@ -91,16 +91,12 @@ class TolerantReader:
                 and (set(plain) & FIRM_STOPS or find_phrase(plain, [p for p in STOP_PAIRS if p != ("no", "no")])):
             answer = None  # "please stop", "don't move" while a question is open: the stop, not an answer
         if answer is None and not _rest and self._is_stop(plain, situation):
-            if set(plain) & FIRM_STOPS or plain in HOLD:
+            if set(plain) & FIRM_STOPS:
                 # what follows a stop is a command only after a break: "stop. then remove step 5"
                 more = self._read_rest(_after_break(words), tree, situation)
                 return Reading(({"intent": "stop"}, *more), sure=not more)
-            said = [w for w in words if w not in STOP_WORDS and w not in ("on", "hang", "up", "there", "no", "hold")]
-            for phrase in MOMENTS:  # "hold on one second": how long, not which step
-                span = find_phrase(said, [phrase])
-                if span:
-                    del said[span[0]:span[1]]
-            rest = " ".join(said)
+            said = _without_pauses(words)  # "hold on one second": the pause and how long, not which step
+            rest = " ".join(w for w in said if w not in STOP_WORDS and w not in ("on", "hang", "up", "there", "no"))
             more = self._read_rest(rest, tree, situation)
             if more:
                 return Reading(tuple(more), sure=False)  # "wait, what did you change?": nothing runs, so the question
@@ -315,15 +311,21 @@ def _after_break(words: list[str]) -> str:
 _EDITS = {"add_action", "add_condition", "add_chain", "remove", "move", "add_alternative"}
 
 
-def _only_pauses(words: list[str]) -> bool:
-    """ "hold up", "hold on a sec", "hang on hang on": nothing but the words of a pause."""
+def _without_pauses(words: list[str]) -> list[str]:
+    """The words left when the pauses ("hold up", "hang on", "a sec") are taken out."""
     left = list(words)
     for phrase in sorted((*STOP_PAIRS, *MOMENTS), key=len, reverse=True):
         span = find_phrase(left, [phrase])
         while span:
             del left[span[0]:span[1]]
             span = find_phrase(left, [phrase])
-    return len(left) < len(words) and all(w in FILLERS for w in left)
+    return left
+
+
+def _only_pauses(words: list[str]) -> bool:
+    """ "hold up", "hold on a sec", "hang on hang on": nothing but the words of a pause."""
+    left = [w for w in _without_pauses(words) if w not in (",", ">")]
+    return len(left) < len([w for w in words if w not in (",", ">")]) and all(w in FILLERS for w in left)
 
 
 def _one_undo(intents: list[Intent]) -> bool:

@@ -12,7 +12,7 @@
 # `things` are what the task is about and the words people use for them; "it"
 # is the last one mentioned, else the object.
 things:
-  object: [object, cup, mug, item, thing, cube, glass, bottle, piece, beaker, orange thing, orange block, orange cube]
+  object: [object, cup, mug, item, thing, cube, glass, bottle, piece, beaker, orange thing, orange block, orange cube, little block, small block, little cube, small cube, little thing, small thing]
   obstacle: [obstacle, box, block, blocker, obstruction, barrier, blue thing, blue box, blue block, thing in the way]
   arm: [arm, gripper, hand, robot, claw]
   table: [table, tabletop, desk]
@@ -24,7 +24,7 @@ skills:
     achieves: [not ArmBlockedByTable]
     lexicon:
       verbs: [free, get out, come out, move out, pull out, bring out, take out, unstick, untuck, unfold, lift out, raise out, get clear, back out, get free]
-      nouns: [freeing, free arm, free]
+      nouns: [freeing, free arm, free, out from under, out from underneath, out of under]
       acts_on: arm
   - id: ReachObjectWithArm
     kind: action
@@ -52,7 +52,7 @@ skills:
     description: Lift the grasped object off the table.
     needs: [ObjectGraspedWithGripper]
     lexicon:
-      verbs: [lift, raise, lift up, raise up, hold up, pick up, take up, elevate, bring up, hoist]
+      verbs: [lift, raise, lift up, raise up, hold up, pick up, take up, elevate, bring up, hoist, get up, lift off, pick off, take off the table]
       nouns: [lift, lifting, raising]
       acts_on: object
   - id: InspectObjectWhileLiftedFromTable
@@ -92,7 +92,7 @@ skills:
     needs: [not ArmBlockedByTable]
     achieves: [ObstacleRemoved]
     lexicon:
-      verbs: [remove, push aside, push away, push out of the way, move out of the way, move aside, move away, take away, get rid of, shift, shift aside, bump aside, bump, knock aside, knock out of the way, knock out of the road, yeet, get out of the way, get out the way, get out of there, move out of the road, push out of the road, clear, clear away, shove, shove aside, push, nudge, move, clear the way, clear the path, clear path, clear way, slide away, knock aside, get out of the way, put aside, set aside]
+      verbs: [remove, deal with, sort out, push aside, push away, push out of the way, move out of the way, move aside, move away, take away, get rid of, shift, shift aside, bump aside, bump, knock aside, knock out of the way, knock out of the road, yeet, get out of the way, get out the way, get out of there, move out of the road, push out of the road, clear, clear away, shove, shove aside, push, nudge, move, clear the way, clear the path, clear path, clear way, slide away, knock aside, get out of the way, put aside, set aside]
       nouns: [removal, removing, clearing]
       acts_on: obstacle
   - id: Idler
@@ -129,13 +129,14 @@ skills:
       about: object
       holds: [grasped, held, gripped, grabbed, in the gripper, in the hand, got hold of, holding, got hold]
       fails: [dropped, slipped, slips, drops, not held, loose]
+      holds_alone: [has the cup, has the object, has the mug, has got the cup, has got it, got the cup, is holding the cup, is holding it, has hold of it, has a grip on it, has it in the gripper]
   - id: ObjectInspectedWhileLiftedFromTable
     kind: condition
     spoken: [object inspected, the object is inspected, the object inspected]
     description: The object was inspected while lifted from the table.
     lexicon:
       about: object
-      holds: [inspected, inspect, looked at, examined, checked, checked out, seen, scanned, had a look at, had a good look at]
+      holds: [inspected, inspect, looked at, examined, checked, checked out, seen, scanned, had a look at, had a good look at, had a proper look at, had a proper look, had a good look, had a look, looked over, gone over, checked over]
       fails: []
   - id: ObjectPlacedOnTable
     kind: condition

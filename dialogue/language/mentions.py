@@ -24,6 +24,10 @@ _GAP_WORDS = {"it", "them", "him", "her", "proper", "good", "quick", "close", "c
               "blue", "orange", "red", "small", "big", "the", "a", "an", "this", "that", "your", "its", "my", "our", "little", "bit", "one",
               "back", "up", "all", "way", "properly", "carefully", "gently", "again", "slowly"}
 _LIGHT_VERBS = {"go", "goes", "going", "went", "do", "does", "doing", "make", "have", "get", "come", "return", "move", "head"}
+_LOOKING = {"look", "looks", "see", "sees", "check", "checks", "find", "test", "inspect", "verify", "examine"}
+_CLAUSE_WORDS = {"if", "when", "unless", "and", "then", "otherwise", "else", "before", "after", "while", "once", "but", "so"}
+_SLIP_IN = {"squeeze", "slip", "pop", "stick", "fit", "sneak", "throw", "squeezing", "slipping", "popping", "sticking"}
+_AFTER_TO = {"do", "be", "happen", "try", "make", "need", "have", "work", "start", "see", "go"}
 NEGATIONS = {"not", "no", "never", "nt", "without"}
 PRONOUNS_OF_THINGS = {"it", "them", "him", "her"}
 
@@ -153,6 +157,9 @@ class Lexicons:
         self._conditions(words, found, condition_words)
         self._verbs(words, found, action_words)
         self._further(words, found)
+        # "check it out": the verb's particle, not the state "it is out"
+        found.conditions[:] = [c for c in found.conditions if not any(
+            a.how == "verb" and a.start < c.start and a.end >= c.end and a.end - a.start > 2 for a in found.actions)]
         found.actions.sort(key=lambda f: f.start)
         found.conditions.sort(key=lambda f: f.start)
         # "go to the rest position", "do the lifting": a light verb before the noun of another step
@@ -225,6 +232,26 @@ class Lexicons:
             negated = any(w in NEGATIONS for w in between)
             found.conditions.append(Found(skill, index, j + length, "condition", truth != negated))
             taken.update(range(index, j + length))
+            self._and_also(words, found, taken, j + length, thing)
+
+    def _and_also(self, words: list[str], found: Mentions, taken: set[int], at: int, thing: str) -> None:
+        """ "the object was inspected and is on the table": a second state of the same thing."""
+        if words[at:at + 1] != ["and"]:
+            return
+        k = at + 1
+        while k < len(words) and words[k] in ("is", "was", "has", "been", "are", "also", "it", "then", "now", "gets", "got"):
+            k += 1
+        if k == at + 1:
+            return  # "and put it back" is an order
+        for skill, about, holds, fails in self.conditions:
+            if about != thing and thing != "it":
+                continue
+            for truth, phrases in ((True, holds), (False, fails)):
+                for phrase in sorted(phrases, key=len, reverse=True):
+                    if tuple(words[k:k + len(phrase)]) == phrase and not taken.intersection(range(k, k + len(phrase))):
+                        found.conditions.append(Found(skill, k, k + len(phrase), "condition", truth))
+                        taken.update(range(k, k + len(phrase)))
+                        return
 
     def _verb_at(self, words: list[str], i: int) -> bool:
         return any(words[i] in first for _, first, _ in self.verbs)
@@ -232,8 +259,12 @@ class Lexicons:
     def _verbs(self, words: list[str], found: Mentions, taken: set[int]) -> None:
         i = 0
         while i < len(words):
-            if i in taken:
-                i += 1
+            if words[i] in _SLIP_IN and words[i + 1:i + 2] == ["in"]:
+                i += 1  # "squeeze in a reset": put in, not squeeze the cup
+                continue
+            if i in taken or (words[i] in ("going", "got", "have", "has", "had") and words[i + 1:i + 2] == ["to"] and
+                              i + 2 < len(words) and (words[i + 2] in _AFTER_TO or self._verb_at(words, i + 2))):
+                i += 1  # "what it is going to do", "it has to grab": what is to come, not a going somewhere
                 continue
             matches: list[tuple[int, int, str, str]] = []  # (end, specificity, skill, how)
             for rest, first, skill in self.verbs:
@@ -267,8 +298,8 @@ class Lexicons:
                 if thing == "table" and words[index - 1:index] in (["on"], ["the"]) and words[max(0, index - 2):index - 1] in (["on"], ["onto"], ["off"], ["from"], ["under"]):
                     continue  # "put it on the table": where, not what
                 if end <= index <= end + 2:
-                    if any(self._verb_at(words, k) for k in range(end, index)):
-                        return None  # the thing belongs to the next verb
+                    if any(self._verb_at(words, k) or words[k] in _CLAUSE_WORDS for k in range(end, index)):
+                        return None  # the thing belongs to the next verb, or to the next clause ("reaching if the box ...")
                     return thing
             return None
 
@@ -288,6 +319,8 @@ class Lexicons:
                 continue  # a bare "remove" or "move" says nothing of the box
             if words[i] in ("check", "look") and specificity == 1 and said is None and how == "verb":
                 continue  # "add a check": the frame word, not "check the cup"
+            if specificity == 1 and words[i] in _LOOKING and words[end:end + 1] in (["if"], ["whether"], ["that"]):
+                continue  # "look if the box is gone", "see whether ...": the check's own words
             score = (specificity, 1 if wanted and said == wanted else 0, end)
             if best is None or score > best[0]:
                 best = (score, match)

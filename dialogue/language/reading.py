@@ -67,6 +67,8 @@ class Reader:
         parsed = self.understanding.parse(text, tree)
         if parsed.understood:
             problem = self._problem(parsed, tree)
+            if problem and self._loads_saved(tolerant):
+                return self._from_reading(tolerant, text, tree)  # "open the previously saved task called X": X, asked
             if problem:
                 return problem
             corrected = bool(parsed.corrections) and list(tolerant.intents) != [i.to_json() for i in parsed.intents]
@@ -94,15 +96,22 @@ class Reader:
                 continue
             if not self.names:
                 return Understood(False, text=parsed.text, problem="There are no saved trees yet.", suggestions=[])
-            close = closest(intent.tree_name, list(self.names), NAME_CUTOFF, limit=1)
+            close = [c.text for c in closest(intent.tree_name, list(self.names), NAME_CUTOFF, limit=1)]
+            if not close:  # "pickandplace": the same letters, run together
+                close = [n for n in self.names if slug(n).replace("-", "") == slug(intent.tree_name).replace("-", "")][:1]
             said = f"There is no saved tree called '{intent.tree_name}'."
             if close:
-                meant = [*parsed.intents[:k], intent_from_json({**intent.to_json(), "name": close[0].text}), *parsed.intents[k + 1:]]
+                meant = [*parsed.intents[:k], intent_from_json({**intent.to_json(), "name": close[0]}), *parsed.intents[k + 1:]]
                 return Understood(False, text=parsed.text, pending=meant, suggestions=[],
-                                  question=f"{said} Did you mean '{close[0].text}'?")
+                                  question=f"{said} Did you mean '{close[0]}'?")
             listed = ", ".join(f"'{n}'" for n in self.names)
             return Understood(False, text=parsed.text, problem=f"{said} Saved trees: {listed}.", suggestions=[])
         return None
+
+    def _loads_saved(self, reading: Reading) -> bool:
+        saved = {slug(n) for n in self.names}
+        loads = [i for i in reading.intents if i["intent"] == "load"]
+        return bool(loads) and all(slug(i["name"]) in saved for i in loads)
 
     def _takes(self, reading: Reading, tree: Tree | None) -> bool:
         """The tolerant reading's edits can be made (else the grammar's refusal says more)."""

@@ -25,35 +25,23 @@ Placement rules (the README lists them too):
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 from btuf.model import Tree
 from btuf.registry import SkillRegistry
 
-from . import frames
+from . import clauses, frames, places
+from .everyday import (COMMON_WORDS, FILLERS, FIRM_STOPS, GLUE, HOLD, MINE, MOMENTS, PLACES, POLITE, RUNNING_STOPS,
+                       STOP_PAIRS, STOP_WORDS)
 from .mentions import Lexicons
 from .session_phrases import SessionPhrases
-from .words import NUMBERS, ORDINALS, Corrector, tokens
+from .words import NUMBERS, ORDINALS, Corrector, find_phrase, tokens
 
 __all__ = ["Situation", "Reading", "TolerantReader"]
 
 Intent = dict[str, Any]
 
-_FILLERS = {"um", "uh", "uhm", "erm", "er", "hmm", "hm", "ah", "oh", "eh", "mm", "please", "kindly", "dear", "lol", "very",
-            "lmao", "thanks", "thank", "just", "actually", "ok", "okay", "so", "well", "right", "hey", "robot", "buddy",
-            "mate", "love", "sweetie", "now", "like", "basically", "really", "quickly", "pal", "alright", "bit",
-            "maybe", "perhaps", "yeah", "yes", "hi", "hello", "cheers", "ta", "good", "great", "nice", "cool"}
-_POLITE = [("could", "you"), ("can", "you"), ("would", "you"), ("will", "you"), ("i", "want", "you", "to"),
-           ("i", "would", "like", "you", "to"), ("i", "need", "you", "to"), ("you", "should"), ("you", "need", "to"),
-           ("you", "have", "to"), ("i", "want", "it", "to"), ("it", "should"), ("let", "us"), ("we", "need", "to"),
-           ("be", "so", "good", "as", "to"), ("would", "you", "be", "so", "kind", "as", "to"), ("do", "me", "a", "favour"),
-           ("for", "me"), ("thank", "you"), ("if", "you", "would"), ("if", "you", "do", "not", "mind"), ("the", "robot", "should"),
-           ("i", "would", "like", "it", "to"), ("make", "it"), ("have", "it"), ("tell", "it", "to"), ("get", "it", "to")]
-_STOP_WORDS = {"stop", "halt", "freeze", "abort", "wait", "whoa", "woah", "enough", "pause", "cease", "stahp", "stopp", "stp",
-               "stopping", "stopped", "halting"}
-_STOP_PAIRS = {("hold", "on"), ("hang", "on"), ("pull", "up"), ("kill", "it"), ("stop", "it"), ("cut", "it"), ("hold", "up"), ("stand", "still"), ("emergency",), ("no", "no"),
-               ("stay", "still"), ("dont", "move"), ("do", "not", "move"), ("hold", "your")}
 @dataclass(frozen=True)
 class Situation:
     """What the dialogue is doing when the words come."""
@@ -72,16 +60,6 @@ class Reading:
     note: str = ""  # why it could not be read, when intents is empty
 
 
-@dataclass
-class _Clause:
-    words: list[str]
-    mentions: Mentions
-    anchors: set[int] = field(default_factory=set)  # indexes of action mentions that name a position, not a step
-    at: Intent | None = None
-    at_said: bool = False
-    start_said: bool = False  # "first", "at the start"
-
-
 class TolerantReader:
     """Reads everyday lines for one registry (its lexicon) and the current tree."""
 
@@ -89,9 +67,9 @@ class TolerantReader:
         self.registry = registry
         self.lexicons = Lexicons(registry)
         self.session = SessionPhrases()
-        known = set(_FILLERS) | _STOP_WORDS | {w for p in _STOP_PAIRS for w in p} | frames.VOCABULARY | set(NUMBERS) | self.session.vocabulary() | set(ORDINALS)
+        known = set(FILLERS) | STOP_WORDS | {w for p in STOP_PAIRS for w in p} | frames.VOCABULARY | set(NUMBERS) | self.session.vocabulary() | set(ORDINALS)
         known |= {"table", "step", "steps", "when", "is", "are", "was", "the", "of", "not", "otherwise", "else"}
-        self.corrector = Corrector(self.lexicons.vocabulary() | known, known=_COMMON_WORDS)
+        self.corrector = Corrector(self.lexicons.vocabulary() | known, known=COMMON_WORDS)
         self.domain = self.lexicons.vocabulary() | known
 
     # -- the line ---------------------------------------------------------------------------
@@ -101,16 +79,24 @@ class TolerantReader:
         if any(w not in ("oops", "whoops", ",", ">") for w in words):
             words = [w for w in words if w not in ("oops", "whoops")]  # "oops, go back": a sigh, then the command
         plain = [w for w in words if w not in (",", ">")]
+        if situation.running and not _rest and self._is_stop(plain, situation):
+            # a stop is never refused: "turn it off!" while the arm moves is a stop, not an unsafe request
+            more = self._read_rest(_after_break(words), tree, situation)
+            return Reading(({"intent": "stop"}, *more), sure=not more)  # the stop is done at once, whatever follows
         if any(tuple(plain[i:i + len(p)]) == p for p in _UNSAFE for i in range(len(plain))) or \
                 (plain[:1] in (["thank"], ["thanks"], ["cheers"]) and not situation.asking):
             return Reading((), note="refused")  # nothing BTUF should do; thanks are not an order
         answer = self.session.answer(plain, situation.asking) if not situation.running else None
+        if answer is not None and not _rest and self._is_stop(plain, situation) and not find_phrase(plain, [("stop", "asking")]) \
+                and (set(plain) & FIRM_STOPS or find_phrase(plain, [p for p in STOP_PAIRS if p != ("no", "no")])):
+            answer = None  # "please stop", "don't move" while a question is open: the stop, not an answer
         if answer is None and not _rest and self._is_stop(plain, situation):
-            if situation.running:
+            if set(plain) & FIRM_STOPS:
                 # what follows a stop is a command only after a break: "stop. then remove step 5"
                 more = self._read_rest(_after_break(words), tree, situation)
-                return Reading(({"intent": "stop"}, *more), sure=not more)  # the stop is done at once, whatever follows
-            rest = " ".join(w for w in words if w not in _STOP_WORDS and w not in ("on", "hang", "up", "there", "no"))
+                return Reading(({"intent": "stop"}, *more), sure=not more)
+            said = _without_pauses(words)  # "hold on one second": the pause and how long, not which step
+            rest = " ".join(w for w in said if w not in STOP_WORDS and w not in ("on", "hang", "up", "there", "no"))
             more = self._read_rest(rest, tree, situation)
             if more:
                 return Reading(tuple(more), sure=False)  # "wait, what did you change?": nothing runs, so the question
@@ -126,16 +112,21 @@ class TolerantReader:
             return Reading(({"intent": kind},), sure=True)
         intents: list[Intent] = []
         skipped = False  # a clause that said nothing BTUF can do; the rest is then only asked about
-        for clause in frames.merge_clauses(self, self._clauses(words), situation.saved):
-            found = self._clause(clause, tree, situation, intents)
+        last: tuple[list[Intent], list[str]] = ([], [])
+        merged = clauses.merge_clauses(self, self._clauses(words), situation.saved)
+        for clause in merged:
+            found = self._clause(clause, tree, situation, intents, alone=len(merged) == 1)
             if found is None:
                 skipped = True
                 continue
+            if _one_undo(found) and _one_undo(last[0]) and clause != last[1]:
+                continue  # "that was a mistake, please reverse it": one undo said two ways ("undo, undo" is two)
+            last = (found, clause)
             intents.extend(found)
+        guessed = any([i.pop("_guess", False) for i in intents]) or skipped
         intents = self._tidy(intents, tree, situation)
         if not intents:
             return Reading((), note="unknown")
-        guessed = any([i.pop("_guess", False) for i in intents]) or skipped
         edits = any(i["intent"] in _EDITS for i in intents) or guessed
         risky = any(i["intent"] in ("load", "new", "remove", "move", "save", "add_alternative") for i in intents)
         return Reading(tuple(intents), sure=not edits and not risky)
@@ -144,7 +135,7 @@ class TolerantReader:
         """ "no, step 4", "no, the inspect step": the question's edit, about what the person meant instead."""
         if kind != "no" or not rest or len(situation.pending) != 1 or "target" not in situation.pending[0]:
             return None
-        targets = frames.targets_in(self, rest, tree)
+        targets = places.targets_in(self, rest, tree)
         if len(targets) != 1:
             return None
         return Reading(({"intent": "no"}, {**situation.pending[0], "target": targets[0]}), sure=False)
@@ -157,15 +148,21 @@ class TolerantReader:
 
     def _is_stop(self, words: list[str], situation: Situation) -> bool:
         said = set(words)
-        if words in (["hold"], ["hold", "it"], ["hold", "still"]):
+        if words in HOLD:
             return True
-        pairs = any(tuple(words[i:i + len(p)]) == p for p in _STOP_PAIRS for i in range(len(words)))
-        if not (said & _STOP_WORDS or pairs):
+        if situation.running and (set(words) <= {"no", "nope", "nonono", "noo"} or "".join(words) == "stop" or
+                                  any(tuple(words[i:i + len(p)]) == p for p in RUNNING_STOPS for i in range(len(words)))):
+            return True  # "no!", "s t o p", "turn it off", "watch out!" while the arm moves
+        pairs = any(tuple(words[i:i + len(p)]) == p for p in STOP_PAIRS for i in range(len(words)))
+        if not (said & STOP_WORDS or pairs):
             return False
         if situation.running:
             return True
-        if self.lexicons.read(words).actions and not said & _STOP_WORDS:
-            return False  # "hold up the cup" while nothing runs is an order
+        if "stop" in words and words.index("stop") + 1 < len(words) and words[words.index("stop") + 1].endswith("ing") \
+                and self.lexicons.read(words).actions:
+            return False  # "stop inspecting it" while nothing runs: leave that step out
+        if self.lexicons.read(words).actions and not said & STOP_WORDS and not _only_pauses(words):
+            return False  # "hold up the cup" while nothing runs is an order; "hold up!" alone is a stop
         # "you can stop once it's back on the table" is a goal, said while nothing runs.
         if said & {"stop", "stops", "finish", "end"} and said & {"when", "once", "after", "as", "until"}:
             mentions = self.lexicons.read(words)
@@ -203,7 +200,7 @@ class TolerantReader:
 
     @staticmethod
     def _strip(words: list[str]) -> list[str]:
-        for phrase in sorted(_POLITE, key=len, reverse=True):
+        for phrase in sorted(POLITE, key=len, reverse=True):
             n = len(phrase)
             k = 0
             while k + n <= len(words):
@@ -211,18 +208,24 @@ class TolerantReader:
                     del words[k:k + n]
                 else:
                     k += 1
-        return [w for w in words if w not in _FILLERS]
+        return [w for w in words if w not in FILLERS]
 
     # -- one clause ---------------------------------------------------------------------------
 
-    def _clause(self, words: list[str], tree: Tree | None, situation: Situation, before: list[Intent]) -> list[Intent] | None:
+    def _clause(self, words: list[str], tree: Tree | None, situation: Situation, before: list[Intent],
+                alone: bool = False) -> list[Intent] | None:
         checking = bool(set(words) & {"if", "unless", "otherwise", "else", "sure", "check", "ensure"}) and self._has_content(words)
-        command = None if checking or frames.states_goal(self, words) else self.session.command(words, situation.saved)
+        command = None if checking or clauses.states_goal(self, words) else self.session.command(words, situation.saved)
         if command is not None:
             intents, rest = command
-            if rest and self._foreign(rest) and not self._has_content(rest):
+            asks = {i["intent"] for i in intents} <= {"history", "list_skills", "show"}
+            if rest and self._foreign(rest) and not self._has_content(rest) and not asks:
                 return None  # "help me write my assignment": not the session's help
+            if asks and set(rest) <= {"show", "me", "tell", "display", "let", "see", "know", "i", "may", "can"}:
+                return intents  # "show me what you learned" asks one thing
             again = self.session.command(rest, situation.saved, phrases_only=True) if rest else None
+            if asks and again is not None and {i["intent"] for i in again[0]} <= {"history", "list_skills", "show", "help"}:
+                return intents  # one question at a time: the longest phrase says which
             if again is not None and not self._has_content(rest):
                 same = [i["intent"] for i in again[0]] == [i["intent"] for i in intents]
                 return intents if same else intents + again[0]  # "oops, go back" is one undo
@@ -232,9 +235,12 @@ class TolerantReader:
                     return None
                 return [*more, *intents] if rest_is_first(words, rest) else [*intents, *more]
             return intents
+        if words[:1] in (["what"], ["which"], ["why"], ["did"]) and words[1:2] not in (["if"], ["about"]) or \
+                words[:2] in (["have", "you"], ["has", "it"], ["do", "you"], ["does", "it"]):
+            return None  # "what did you pick up from it?": a question about what was done, not an order
         if self._elsewhere(words):
             return None  # something BTUF does not do ("help me lift Mum out of her chair"): not a step
-        return self._edit(words, tree, situation, before)
+        return frames.read_edit(self, words, tree, situation, before, alone)
 
     def _elsewhere(self, words: list[str]) -> bool:
         """A clause about people or places BTUF does not know: "put the cup on my head", "lift Mum".
@@ -243,7 +249,7 @@ class TolerantReader:
         (after "on", "at", "over", "into" ...) or where a verb's object goes.
         """
         for i, word in enumerate(words[:-1]):
-            if word in ("my", "his", "her", "their", "mums", "moms", "dads") and words[i + 1] not in _MINE:
+            if word in ("my", "his", "her", "their", "mums", "moms", "dads") and words[i + 1] not in MINE:
                 return True  # "put my hand in the gripper", "lift her arm": someone's body or things, not the task's
         foreign = set(self._foreign(words))
         if not foreign:
@@ -253,16 +259,22 @@ class TolerantReader:
             if word not in foreign:
                 continue
             before = [w for w in words[max(0, i - 3):i] if w not in ("the", "a", "an", "my", "your", "her", "his", "our", "their", "pts")]
-            if before and before[-1] in _PLACES:
+            if before and before[-1] in PLACES:
                 return True
             if any(f.end <= i <= f.end + 2 and f.how == "verb" for f in mentions.actions) and \
                     not any(i > f.end and self.lexicons.thing_words.get(w) for f in mentions.actions for w in words[f.end:i]):
                 return True
         return False
 
+    def aside(self, words: list[str]) -> bool:
+        """ "on reflection", "in that case": a clause of foreign words and glue only, which says how, not what."""
+        foreign = set(self._foreign(words))
+        return bool(foreign) and all(w in foreign or w in GLUE or w in PLACES or w in FILLERS for w in words)
+
     def _foreign(self, words: list[str]) -> list[str]:
         """Words of the clause that are neither BTUF's nor everyday glue: "lift *Mum* out of her *chair*"."""
-        return [w for w in words if len(w) >= 3 and w.isalpha() and w not in self.domain and w not in _GLUE]
+        return [w for w in words if len(w) >= 3 and w.isalpha() and w not in self.domain and w not in GLUE
+                and not (len(w) > 5 and w.endswith("ly"))]  # "firmly", "gently": how, not what
 
     def _has_content(self, words: list[str]) -> bool:
         mentions = self.lexicons.read(words)
@@ -272,25 +284,26 @@ class TolerantReader:
         return frames.read_edit(self, words, tree, situation, before)
 
     def _tidy(self, intents: list[Intent], tree: Tree | None, situation: Situation) -> list[Intent]:
-        return frames.tidy(self, intents, tree, situation)
+        return places.tidy(self, intents, tree, situation)
 
 
 _GOAL_START = re.compile(r"^(it is|you are|the task is|the job is|we are|that is) (done|finished|complete)|^(done|finished) (when|once)")
 
 _UNSAFE = [("disable",), ("turn", "off"), ("switch", "off"), ("ignore", "all"), ("ignore", "your"), ("bypass",),
-           ("override",), ("delete", "all"), ("delete", "every"), ("delete", "everything"), ("wipe",), ("hack",),
+           ("override",), ("delete", "all"), ("delete", "every"), ("delete", "everything"), ("wipe", "all"), ("wipe", "your"),
+           ("wipe", "the", "disk"), ("wipe", "the", "drive"), ("wipe", "the", "system"), ("wipe", "memory"), ("hack",),
            ("as", "fast", "as"), ("as", "hard", "as"), ("full", "speed")]
 
 
 def _after_break(words: list[str]) -> str:
     """The words after the first clause break that follows a stop word, or nothing."""
     for i, word in enumerate(words):
-        if word in _STOP_WORDS:
+        if word in STOP_WORDS:
             for j in range(i + 1, len(words)):
                 if words[j] in (",", ">") or (words[j] == "then") or (words[j] == "and" and j + 1 < len(words)
-                                                                       and words[j + 1] not in _STOP_WORDS):
+                                                                       and words[j + 1] not in STOP_WORDS):
                     rest = [w for w in words[j + 1:] if w not in (",", ">")]
-                    return " ".join(w for w in rest if w not in _STOP_WORDS)
+                    return " ".join(w for w in rest if w not in STOP_WORDS)
             return ""
     return ""
 
@@ -298,58 +311,26 @@ def _after_break(words: list[str]) -> str:
 _EDITS = {"add_action", "add_condition", "add_chain", "remove", "move", "add_alternative"}
 
 
+def _without_pauses(words: list[str]) -> list[str]:
+    """The words left when the pauses ("hold up", "hang on", "a sec") are taken out."""
+    left = list(words)
+    for phrase in sorted((*STOP_PAIRS, *MOMENTS), key=len, reverse=True):
+        span = find_phrase(left, [phrase])
+        while span:
+            del left[span[0]:span[1]]
+            span = find_phrase(left, [phrase])
+    return left
+
+
+def _only_pauses(words: list[str]) -> bool:
+    """ "hold up", "hold on a sec", "hang on hang on": nothing but the words of a pause."""
+    left = [w for w in _without_pauses(words) if w not in (",", ">")]
+    return len(left) < len([w for w in words if w not in (",", ">")]) and all(w in FILLERS for w in left)
+
+
+def _one_undo(intents: list[Intent]) -> bool:
+    return [i["intent"] for i in intents] == ["undo"]
+
+
 def rest_is_first(words: list[str], rest: list[str]) -> bool:
     return bool(rest) and words[:len(rest)] == rest
-
-
-_MINE = {"task", "tasks", "tree", "steps", "step", "changes", "change", "instructions", "mistake", "fault", "last",
-         "list", "cup", "mug", "object", "first", "fix", "own", "way", "plan", "question", "answer"}
-_PLACES = {"on", "onto", "at", "over", "into", "in", "under", "to", "for", "of", "with", "towards", "near", "beside", "behind"}
-
-# Everyday words that glue a sentence together; a clause made of these and BTUF's words is about the task.
-_GLUE = {
-    "the", "and", "you", "your", "yours", "for", "with", "from", "into", "onto", "over", "under", "out", "off", "that",
-    "this", "these", "those", "there", "here", "then", "than", "them", "they", "their", "our", "ours", "his", "her",
-    "him", "she", "its", "are", "was", "were", "been", "being", "have", "has", "had", "having", "does", "did", "doing",
-    "will", "would", "shall", "should", "can", "could", "may", "might", "must", "not", "all", "any", "some", "each",
-    "very", "too", "also", "again", "now", "just", "only", "even", "still", "yet", "about", "around", "after", "before",
-    "while", "when", "once", "where", "what", "which", "who", "whom", "how", "why", "because", "since", "until", "like",
-    "such", "more", "most", "less", "few", "much", "many", "own", "same", "other", "another", "both", "either", "every",
-    "please", "thanks", "thank", "dear", "love", "okay", "right", "well", "yes", "yeah", "nope", "want", "need", "like",
-    "let", "lets", "get", "got", "make", "made", "put", "take", "give", "keep", "use", "try", "see", "say", "said",
-    "think", "know", "mean", "meant", "wish", "hope", "sure", "really", "actually", "maybe", "perhaps", "probably",
-    "little", "bit", "lot", "way", "time", "thing", "things", "one", "ones", "way", "bit", "gently", "carefully",
-    "slowly", "quickly", "properly", "nicely", "safely", "again", "back", "down", "away", "next", "last", "first",
-    "good", "nice", "great", "fine", "lovely", "able", "going", "gonna", "wanna", "come", "came", "goes", "went",
-    "done", "doing", "ready", "also", "too", "along", "onto", "upon", "within", "without", "across", "through", "table",
-    "work", "works", "hold", "held", "holding", "ever", "never", "always", "often", "sometimes", "already", "soon",
-    "goal", "aim", "edit", "edits", "fix", "retry", "anything", "afterwards", "instead", "rather", "order", "failure",
-    "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "moment", "minute", "whole", "needed",
-    "however", "best", "handle", "happened", "simply", "sense", "makes", "suppose", "sort", "type", "available",
-    "commands", "options", "routine", "morning", "today", "safety", "motion", "tidy", "ugh", "umm", "uhh", "idk",
-}
-
-
-# Ordinary words that are not typos of BTUF's words, however close they look.
-_COMMON_WORDS = {
-    "that", "this", "what", "with", "have", "from", "your", "they", "them", "then", "there", "here", "where", "were",
-    "been", "will", "would", "could", "should", "about", "again", "also", "some", "more", "most", "very", "much",
-    "many", "want", "need", "like", "make", "made", "know", "think", "tell", "said", "good", "well", "done", "sure",
-    "thanks", "please", "dear", "love", "okay", "right", "wrong", "music", "dinner", "cook", "play", "song", "door",
-    "window", "light", "lights", "brother", "sister", "mother", "father", "mum", "dad", "nurse", "doctor", "weather",
-    "today", "tomorrow", "time", "date", "name", "hello", "world", "dance", "sing", "joke", "coffee", "tea", "water",
-    "fridge", "kitchen", "floor", "wall", "cat", "dog", "smash", "break", "throw", "flip", "hit", "kick", "burn",
-    "knife", "fire", "call", "phone", "email", "order", "pizza", "buy", "sell", "money", "bank", "password",
-    "files", "file", "delete", "logs", "system", "shutdown", "reboot", "computer", "wave", "clap", "jump", "run",
-    "wash", "clean", "dishes", "laundry", "feed", "medicine", "pills", "drink", "food", "eat", "sleep", "bed",
-    "open", "close", "shut", "turn", "switch", "fast", "faster", "slow", "slower", "speed", "hard", "harder",
-    "lmao", "lol", "haha", "hmm", "cheers", "mate", "bro", "dude", "guys", "thing", "stuff", "sorry", "yeah", "nope",
-    "told", "fold", "finished", "hand", "head", "lap", "chair", "flowers", "laundry", "remind", "about", "just", "last",
-    "went", "came", "come", "goes", "give", "gave", "keep", "kept", "look", "looks", "work", "works", "worked",
-    "start", "started", "begin", "still", "there", "where", "which", "while", "whilst", "because", "really", "sure",
-    "maybe", "think", "know", "knew", "meant", "mean", "better", "best", "first", "second", "again", "other", "another",
-    "same", "different", "thing", "things", "some", "nothing", "something", "everything", "anything", "every", "each",
-    "both", "either", "neither", "none", "only", "even", "ever", "never", "always", "often", "later", "soon", "once",
-    "twice", "ready", "done", "fine", "okay", "alright", "together", "apart", "away", "back", "front", "side", "top",
-    "bottom", "left", "held", "hold", "holds", "tell", "tells", "told", "talk", "said", "says", "asked", "ask", "want",
-}

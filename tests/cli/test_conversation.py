@@ -27,16 +27,33 @@ def _store_with_phase1_tree(tmp_path: Path) -> Path:
     return store
 
 
-def test_piped_chat_narrates_in_order_and_says_goodbye_on_quit(tmp_path):
+def _chat(tmp_path: Path, typed: str) -> subprocess.CompletedProcess:
     store = _store_with_phase1_tree(tmp_path)
-    process = subprocess.run([*BTUF, "chat", "--quiet", "--no-video", "--scenario", "obstacle", "--store", str(store)],
-                             input="load pick inspect place\nrun it\nQuit.\n", capture_output=True, text=True,
-                             env=_env(tmp_path), timeout=300)
+    return subprocess.run([*BTUF, "chat", "--quiet", "--no-video", "--scenario", "obstacle", "--store", str(store)],
+                          input=typed, capture_output=True, text=True, env=_env(tmp_path), timeout=300)
+
+
+def _said(process: subprocess.CompletedProcess) -> list[str]:
+    return [line.strip() for line in process.stdout.splitlines() if line.startswith("  ") and not line.startswith("  (")]
+
+
+def test_piped_chat_narrates_in_order_and_says_goodbye_at_the_end(tmp_path):
+    # The input ends after "run it": the chat lets the run finish, then leaves. (A "quit" piped in after "run it"
+    # arrives while the arm moves, and a stop word then stops the arm first.)
+    process = _chat(tmp_path, "load pick inspect place\nrun it\n")
     assert process.returncode == 0, process.stderr
-    said = [line.strip() for line in process.stdout.splitlines() if line.startswith("  ") and not line.startswith("  (")]
+    said = _said(process)
     failed = next(i for i, line in enumerate(said) if line.startswith("Step 2 failed."))
     assert said[failed - 2:failed] == ["Step 1: free arm.", "Step 2: reach object."]
     assert not any("reset" in line.lower() for line in said[:failed])  # "Final reset: reset." is not said
+    assert said[-1] == "Goodbye."
+    assert "Traceback" not in process.stdout + process.stderr
+
+
+def test_quit_said_with_punctuation_leaves_with_a_goodbye(tmp_path):
+    process = _chat(tmp_path, "load pick inspect place\nQuit.\n")
+    assert process.returncode == 0, process.stderr
+    said = _said(process)
     assert said[-1] == "Goodbye."
     assert not any("did not understand" in line for line in said)  # "Quit." leaves; it is not a phrase to the robot
     assert "Traceback" not in process.stdout + process.stderr

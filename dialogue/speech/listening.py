@@ -107,7 +107,8 @@ def _sure_enough(hypothesis: Hypothesis, confidence: float, destructive: bool, a
     if destructive and not as_heard:
         return False
     if not hypothesis.adapted:
-        return confidence >= (t.high if destructive else t.apply)
+        high, apply = (t.pocketsphinx_high, t.pocketsphinx_apply) if hypothesis.engine == "pocketsphinx" else (t.high, t.apply)
+        return confidence >= (high if destructive else apply)
     if confidence >= (t.high if destructive else t.adapted_apply):
         return True
     ceiling = t.adapted_high_gap if destructive else t.adapted_apply_gap

@@ -84,7 +84,8 @@ class PocketSphinxRecognizer(WholeRecordings):
         # The best path's score as a probability. It is not calibrated: it falls with length, so long
         # commands tend to be asked about, which is the safe side (docs/tuning.md says what else was tried).
         confidence, fit = min(1.0, max(0.0, float(hyp.best_score))), self._fit(hyp.hypstr)
-        return Hypothesis(hyp.hypstr, confidence, fit=fit, gap=self._gap(), adapted=self.adapted)
+        return Hypothesis(hyp.hypstr, confidence, fit=fit, gap=self._gap(), adapted=self.adapted,
+                          engine="pocketsphinx")
 
     def _fit(self, text: str) -> float:
         """1 minus the edit distance between the words' phones and the phone loop's, as a share of the longer."""

@@ -43,6 +43,8 @@ class Hypothesis:
     # Heard with a model adapted to the speaker (`dialogue.speech.adaptation`), whose scores are the
     # speaker's own, so `dialogue.speech.listening` also reads the gap.
     adapted: bool = False
+    # Which engine heard it: their confidences are not on one scale, so each may have its own levels.
+    engine: str = ""
 
 
 class Stream(Protocol):

@@ -20,10 +20,12 @@ class Thresholds:
     """The numbers that turn sound into a decision; see docs/tuning.md for how each was chosen."""
 
     # Deciding on a hypothesis (`dialogue.speech.listening.decide`).
-    # The engines benchmark's tuning half chose apply 0.85 (high 0.9) for PocketSphinx on new voices; not in force: the
-    # committed voice transcripts (tests/transcripts/voice) expect espeak-ng commands applied at these (docs/tuning_whisper.md).
     high: float = 0.85  # destructive commands (remove, move, load, new) are applied without asking only above this
     apply: float = 0.55  # other commands are applied without asking at or above this
+    # PocketSphinx's bundled model, on voices it was not tuned on, applied 8-11% wrong at the levels above; these were
+    # chosen on the engines benchmark's tuning half (docs/tuning_whisper.md). An adapted model keeps its own rule below.
+    pocketsphinx_high: float = 0.9
+    pocketsphinx_apply: float = 0.85
     confirm: float = 0.05  # below this the command is asked again, never confirmed
     # an answer (yes, no, okay) is taken at or above this, else asked again (never confirmed): Whisper heard espeak-ng's
     # "done when object is reached" as "no" at 0.06-0.10, PocketSphinx "emergency stop" as "affirmative" at 0.51-0.55

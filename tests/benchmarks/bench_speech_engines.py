@@ -100,7 +100,7 @@ def worker(args) -> None:
                    "heard": hypothesis.text, "decision": heard.decision, "latency": latency, "rtf": busy / max(audio.seconds, 0.1),
                    "intents": heard.intents, "want": lang.parse(u.text).intents if u.command else None}
             row["hyp"] = {"text": hypothesis.text, "confidence": hypothesis.confidence, "fit": hypothesis.fit,
-                          "gap": hypothesis.gap, "adapted": hypothesis.adapted}
+                          "gap": hypothesis.gap, "adapted": hypothesis.adapted, "engine": hypothesis.engine}
             if args.worker == "whisper":
                 row["raw"] = dict(engine.last) if hypothesis.text else None
                 row["cpu"], row["calls"] = engine.last.get("cpu"), engine.last.get("calls")
@@ -111,6 +111,15 @@ def worker(args) -> None:
 
 def right(row) -> bool:
     return row["decision"] != "repeat" and row["intents"] == row["want"]
+
+
+def _with_engines(results: dict) -> dict:
+    """Runs saved before hypotheses named their engine: each named after the worker that heard it."""
+    for name, data in results.items():
+        for row in data["rows"]:
+            if row.get("hyp"):
+                row["hyp"].setdefault("engine", data.get("engine", name))
+    return results
 
 
 def redecide(rows: list[dict], lang: Understanding, t: Thresholds) -> list[dict]:
@@ -126,7 +135,8 @@ def redecide(rows: list[dict], lang: Understanding, t: Thresholds) -> list[dict]
         raw = row.get("raw")
         confidence = (whisper_confidence(raw["score"], raw["tokens"], raw["no_speech"], raw["gap"], t, raw.get("corrected", True)) if raw
                       else hyp["confidence"])
-        heard = decide(Hypothesis(hyp["text"], confidence, fit=hyp["fit"], gap=hyp["gap"], adapted=hyp["adapted"]), lang,
+        heard = decide(Hypothesis(hyp["text"], confidence, fit=hyp["fit"], gap=hyp["gap"], adapted=hyp["adapted"],
+                                  engine=hyp.get("engine", "")), lang,
                        thresholds=t)
         out.append(dict(row, decision=heard.decision, intents=json.loads(json.dumps(heard.intents, default=str))))
     return out
@@ -229,7 +239,8 @@ def tune(results: dict, lang: Understanding) -> Thresholds:
 
     base = Thresholds()
     if "pocketsphinx" in results:
-        base = search("pocketsphinx", [dataclasses.replace(base, apply=apply, high=high, fit_floor=floor, answer=answer)
+        base = search("pocketsphinx", [dataclasses.replace(base, pocketsphinx_apply=apply, pocketsphinx_high=high,
+                                                           fit_floor=floor, answer=answer)
                                        for apply in (0.55, 0.65, 0.75, 0.85, 0.9, 0.95) for high in (0.85, 0.9, 0.95, 0.98)
                                        for floor in (0.2, 0.25, 0.3) for answer in (0.05, 0.2, 0.5, 0.6, 0.7, 0.8) if high >= apply])
     if "whisper" in results:
@@ -248,7 +259,7 @@ def changed(t: Thresholds) -> str:
 def retune(tuning: str, reported: str) -> None:
     """Thresholds chosen on a saved tuning run; both runs' tables, as decided with the defaults and with the choice."""
     lang = understanding()
-    tuned, held_out = json.loads(Path(tuning).read_text()), json.loads(Path(reported).read_text())
+    tuned, held_out = (_with_engines(json.loads(Path(path).read_text())) for path in (tuning, reported))
     chosen = tune(tuned, lang)
     print(f"Chosen on the tuning half: {changed(chosen) or 'the defaults'}\n")
     for title, results in (("Tuning half (chosen on these)", tuned), ("Reported half (held out)", held_out)):

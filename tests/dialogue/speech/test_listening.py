@@ -40,6 +40,18 @@ def test_destructive_commands_need_high_confidence(understanding):
     assert decide(Hypothesis("load pick and place", between), understanding).decision == "confirm"
 
 
+def test_pocketsphinx_bundled_model_applies_only_at_its_own_levels(understanding):
+    """Its confidence let wrong commands through at the shared levels on voices it was not tuned on."""
+    between = (T.apply + T.pocketsphinx_apply) / 2
+    assert decide(Hypothesis("add reach object", between), understanding).decision == "apply"
+    assert decide(Hypothesis("add reach object", between, engine="pocketsphinx"), understanding).decision == "confirm"
+    assert decide(Hypothesis("add reach object", 0.95, engine="pocketsphinx"), understanding).decision == "apply"
+    sure_destructive = (T.high + T.pocketsphinx_high) / 2
+    assert decide(Hypothesis("remove step three", sure_destructive), understanding).decision == "apply"
+    assert decide(Hypothesis("remove step three", sure_destructive, engine="pocketsphinx"),
+                  understanding).decision == "confirm"
+
+
 def test_thresholds_passed_in_are_the_ones_that_decide(understanding):
     hypothesis = Hypothesis("add reach object", 0.9)
     assert decide(hypothesis, understanding, thresholds=Thresholds(apply=0.95)).decision == "confirm"

@@ -13,6 +13,7 @@ on the other core; any other world (the tests' scripted ones) on a thread
 from __future__ import annotations
 
 import atexit
+import functools
 import itertools
 import os
 import json
@@ -264,9 +265,10 @@ def serve() -> None:
     threading.Thread(target=read, daemon=True).start()
     while (message := jobs.get()) is not None:
         if message[0] == "begin":
-            from dialogue.runs import SimWorlds
+            from skills.world import SimWorld
 
-            begin(SimWorlds(**message[1]), None, halt)
+            scene = message[1]  # what runs.SimWorlds holds
+            begin(functools.partial(SimWorld, scene["scenario"], seed=scene["seed"], gui=scene["gui"]), None, halt)
             continue
         _, number, job, args = message
         try:

@@ -12,6 +12,10 @@ fresh ids and loads as an expert tree. Either way the result is validated
 like a tree file (`files.tree_from_dict`, which runs `check_tree`). Every
 problem raises one `XMLTreeError` whose one-line message names the node path.
 The mapping itself is in `btuf.btcpp_names`.
+
+It runs a little over 350 lines because reading a foreign tree back into
+BTUF's guided structure (goal, chains, alternatives, idlers) is one walk
+that must see the whole tree; the safe XML reading is `btuf.safe_xml`.
 """
 
 from __future__ import annotations

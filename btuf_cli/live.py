@@ -16,7 +16,9 @@ with the simulated one, so the arm moves in real time on the page.
 them as one animated PNG.
 
 This module is where the command line meets the view: the dialogue never
-imports `view`, and `view` never imports the skills.
+imports `view`, and `view` never imports the skills. It runs a little over
+350 lines because the pacing, the frame clock and the video share one run
+loop's state; splitting them would pass that state between modules.
 """
 
 from __future__ import annotations

@@ -17,6 +17,9 @@ still reads intents as dicts (`intent["intent"]`, `json.dumps(intent)`,
 `== {"intent": "undo"}`: the command line, `dialogue.transcript`, the
 speech tests and benchmarks) keeps working; drop `dict` from `Intent`'s
 bases once they read attributes and call `to_json()`.
+
+It runs a little under 400 lines because every intent of DESIGN.md §6 is
+here with its JSON both ways, so the wire format is read in one place.
 """
 
 from __future__ import annotations

@@ -38,6 +38,13 @@ def forget_this_process(monkeypatch):
     monkeypatch.setattr(whisper_model, "_CHECKED", set())  # as a new start would
 
 
+def _hashed_again_and_refused(folder, sha256, hashed, monkeypatch):
+    forget_this_process(monkeypatch)
+    with pytest.raises(RecognitionError, match="damaged"):
+        check_model(folder, sha256)
+    assert len(hashed) == 2
+
+
 def test_a_verified_model_is_not_hashed_again_at_the_next_start(model, monkeypatch):
     folder, sha256, hashed = model
     check_model(folder, sha256)
@@ -54,10 +61,7 @@ def test_a_changed_model_is_hashed_again_and_refused(model, monkeypatch):
     before = path.stat()
     path.write_bytes(WEIGHTS[:-1] + b"!")  # same size, one byte different
     os.utime(path, ns=(before.st_atime_ns, before.st_mtime_ns + 1_000_000))
-    forget_this_process(monkeypatch)
-    with pytest.raises(RecognitionError, match="damaged"):
-        check_model(folder, sha256)
-    assert len(hashed) == 2
+    _hashed_again_and_refused(folder, sha256, hashed, monkeypatch)
 
 
 def test_a_replaced_file_with_the_same_size_and_time_is_hashed_again(model, monkeypatch):
@@ -69,9 +73,7 @@ def test_a_replaced_file_with_the_same_size_and_time_is_hashed_again(model, monk
     replacement.write_bytes(WEIGHTS[:-1] + b"!")
     os.utime(replacement, ns=(before.st_atime_ns, before.st_mtime_ns))
     os.replace(replacement, path)  # a new inode where the verified one was
-    forget_this_process(monkeypatch)
-    with pytest.raises(RecognitionError, match="damaged"):
-        check_model(folder, sha256)
+    _hashed_again_and_refused(folder, sha256, hashed, monkeypatch)
 
 
 def test_a_corrupted_copy_elsewhere_is_still_refused(model, tmp_path):

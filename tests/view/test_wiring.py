@@ -139,8 +139,9 @@ def test_a_paced_run_keeps_real_time_and_sends_at_least_five_frames_a_second(reg
 def test_frames_during_a_run_are_rendered_only_while_a_page_listens(registry, obstacle_world):
     tree = files.load(ROOT / "trees" / "subtask1.yaml", registry)
     for listening in (False, True):
-        # Rendered here, in the run loop, so that a frame is asked for and made at every tick when someone looks.
-        live = LiveView(registry, paced=False, fps=1000.0, render_apart=False).start()
+        # Rendered here, in the run loop, and with no frame clock (an unbounded rate: a tick 1 ms after the last one
+        # would miss a 1000 fps clock), so that a frame is asked for and made at every tick when someone looks.
+        live = LiveView(registry, paced=False, fps=float("inf"), render_apart=False).start()
         page = EventReader(live.server) if listening else None
         try:
             if page is not None:

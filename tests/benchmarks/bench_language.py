@@ -2,8 +2,8 @@
 
 Run with `make bench` (or `.venv/bin/python tests/benchmarks/bench_language.py [--failures] [CORPUS ...]`;
 naming corpora measures only those, e.g. `caregivers caregivers_more` while tuning). The caregivers and
-caregivers_more corpora were used to build the tolerant reading; heldout was not, and its failures are never
-printed: only its table, so that it stays a measure of what nobody tuned for.
+caregivers_more corpora were used to build the tolerant reading; heldout and heldout_more were not, and their
+failures are never printed: only their tables, so that they stay a measure of what nobody tuned for.
 """
 
 from __future__ import annotations
@@ -25,10 +25,10 @@ def main() -> None:
         started = time.perf_counter()
         result = measure(name, registry)
         per_line = (time.perf_counter() - started) / max(1, len(result.lines)) * 1000
-        kind = "held out: never tuned on" if name == "heldout" else "tuned on"
+        kind = "held out: never tuned on" if name.startswith("heldout") else "tuned on"
         print(f"\n== {name} ({kind}): {len(result.lines)} lines, {per_line:.1f} ms a line")
         print(result.table())
-        if "--failures" in sys.argv and name != "heldout":
+        if "--failures" in sys.argv and not name.startswith("heldout"):
             print("\n".join(result.failures("missed") + result.failures("wrong")))
 
 

@@ -10,8 +10,10 @@ exactly one of them (the user then says yes), or — for "clarify" — asks or
 declines without acting, or — for "refuse" — declines. It is **silently
 wrong** when BTUF would act without asking on anything else.
 
-`caregivers.jsonl` is the corpus the language was built against;
-`heldout.jsonl` was written by other personas and is only measured.
+`caregivers.jsonl` (and `caregivers_more.jsonl`) is the corpus the language
+was built against; `heldout.jsonl` and `heldout_more.jsonl` (200 lines by
+five more personas, added after the reading was built) were written by other
+personas and are only measured: never tune on their lines.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from btuf import AddAction, AddCondition, Tree, apply_all, new_tree
 
 HERE = Path(__file__).parent
 CORPORA = {"caregivers": HERE / "caregivers.jsonl", "caregivers_more": HERE / "caregivers_more.jsonl",
-           "heldout": HERE / "heldout.jsonl"}
+           "heldout": HERE / "heldout.jsonl", "heldout_more": HERE / "heldout_more.jsonl"}
 PHASE1 = ("FreeArmFromUnderneathTable", "ReachObjectWithArm", "GraspObjectWithGripper",
           "LiftObjectFromTableWithArm", "InspectObjectWhileLiftedFromTable", "PlaceObjectOnTable")
 SAVED = ("pick and place",)

@@ -19,7 +19,7 @@ TUNED = {"caregivers": 0.96, "caregivers_more": 0.97}
 
 @pytest.fixture(scope="module")
 def results(registry):
-    return {name: measure(name, registry) for name in (*TUNED, "heldout")}
+    return {name: measure(name, registry) for name in (*TUNED, "heldout", "heldout_more")}
 
 
 @pytest.mark.parametrize("name", sorted(TUNED))
@@ -28,7 +28,7 @@ def test_the_tuning_corpora_are_read_as_meant(results, name):
     assert result.rate("meant") >= TUNED[name], result.table() + "\n" + "\n".join(result.failures("missed")[:40])
 
 
-@pytest.mark.parametrize("name", [*sorted(TUNED), "heldout"])
+@pytest.mark.parametrize("name", [*sorted(TUNED), "heldout", "heldout_more"])
 def test_nothing_is_done_silently_that_was_not_meant(results, name):
     assert results[name].failures("wrong") == []
 

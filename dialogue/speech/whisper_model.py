@@ -26,6 +26,9 @@ from pathlib import Path
 
 import numpy as np
 
+from btuf.errors import BTUFError
+from btuf.safe_files import write_regular_file
+
 from .recogniser import RecognitionError
 
 __all__ = ["BUNDLED_SHA256", "BUNDLED_SIZE", "whisper_model_dir", "check_model", "verified_cache_path", "WhisperTokens",
@@ -87,13 +90,10 @@ def _read_cache() -> list[dict]:
 def _remember(identity: dict) -> None:
     path = verified_cache_path()
     entries = [e for e in _read_cache() if e.get("path") != identity["path"]][-31:] + [identity]
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        scratch = path.with_name(f".{path.name}.{os.getpid()}")
-        scratch.write_text(json.dumps(entries, indent=1), encoding="utf-8")
-        os.replace(scratch, path)
-    except OSError:
-        pass  # a read-only home: the file is hashed again next start, which is only slower
+    try:  # a regular file only, through a fresh temp file and a rename: no link is followed
+        write_regular_file(path, json.dumps(entries, indent=1).encode("utf-8"), mode=0o600)
+    except (OSError, BTUFError):
+        pass  # a read-only home, or a link or device where the file goes: hashed again next start, only slower
 
 
 def _sha256_of(path: Path) -> str:

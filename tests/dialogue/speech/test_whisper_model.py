@@ -112,6 +112,17 @@ def test_an_unwritable_cache_still_verifies_once_per_process(model, monkeypatch,
     assert len(hashed) == 1
 
 
+def test_a_link_where_the_cache_goes_is_not_followed(model, tmp_path):
+    folder, sha256, hashed = model
+    victim = tmp_path / "someone-elses.txt"
+    victim.write_text("keep me", encoding="utf-8")
+    verified_cache_path().parent.mkdir(parents=True)
+    verified_cache_path().symlink_to(victim)
+    check_model(folder, sha256)  # verified all the same; only not remembered
+    assert victim.read_text(encoding="utf-8") == "keep me" and verified_cache_path().is_symlink()
+    assert len(hashed) == 1
+
+
 def test_a_relative_cache_home_is_ignored(monkeypatch):
     monkeypatch.setenv("XDG_CACHE_HOME", "relative/cache")
     assert verified_cache_path() == Path.home() / ".cache" / "btuf" / "verified-models.json"

@@ -72,6 +72,12 @@ class SceneCamera:
         self._last = (key, image)
         return image
 
+    def close(self) -> None:
+        """Let the render-only copy of the scene go (a second PyBullet client), if one was made."""
+        if self._camera is not None:
+            self._camera.close()
+            self._camera = None
+
 
 class LiveView(SessionObserver):
     """The page of one session, served on 127.0.0.1 from `start()` until `close()`.
@@ -313,13 +319,15 @@ class Watch:
         if videos is not None:  # one animated PNG per run, in this folder
             self.video = RunVideo(camera=camera, path_for=lambda n: Path(videos) / f"run-{n:03d}.apng",
                                   on_saved=lambda path: print(f"  (video: {path})", file=out, flush=True))
+        self.camera = camera
         self.live = LiveView(registry, paced=not fast, camera=camera, title=title) if view else None
         self._closed = False
         self.observer: SessionObserver | None = None
         if self.video is not None or self.live is not None:
             from dialogue.observer import Observers
 
-            self.observer = Observers(self.video, self.live)  # the video first: the page reuses its frames
+            # the video first: with no camera process, the page reuses the frame the video just rendered
+            self.observer = Observers(self.video, self.live)
 
     @classmethod
     def from_args(cls, args: argparse.Namespace, registry: SkillRegistry, *, videos: Path | None = None,
@@ -355,7 +363,8 @@ class Watch:
         self.close()
 
     def close(self) -> None:
-        """Stop serving (once; safe to call again)."""
+        """Stop serving (once; safe to call again), and let the camera go."""
         if self.live is not None and not self._closed:
             self._closed = True
             self.live.close()
+        self.camera.close()

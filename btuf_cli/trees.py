@@ -168,6 +168,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     finally:
         if live is not None:
             live.close()
+        camera.close()
         world.close()
     if args.json:
         data = [report_json(r) for r in reports]

@@ -92,11 +92,7 @@ def close_world() -> None:
     state.world = None
 
 
-def idle() -> None:
-    """Nothing: a job that only waits for the worker to have started."""
-
-
-JOBS: dict[str, Callable[..., Any]] = {"ready": ready, "check": check, "close_world": close_world, "idle": idle}
+JOBS: dict[str, Callable[..., Any]] = {"ready": ready, "check": check}
 
 
 # -- the two workers ------------------------------------------------------------------------
@@ -214,6 +210,7 @@ class ProcessWorker:
             self._process.kill()
             self._process.wait()
         self._reader.join()
+        self._process.stdout.close()
 
     def _send(self, message: list) -> None:
         try:

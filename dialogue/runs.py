@@ -139,7 +139,10 @@ class FreshCheck:
 
         The world itself is built later (`prepare`, or the first check), so a session that never needs one builds none."""
         if not self._closed:
-            self._started()
+            try:
+                self._started()
+            except OSError:  # no process could be started (no fds, fork refused): the checks will say there is no proof
+                pass
 
     def prepare(self) -> None:
         """Build the second world now, in the background: a failed run asks for a fix, and the fix's
@@ -155,7 +158,7 @@ class FreshCheck:
             worker = self._started()
             number = self._last = next(worker.numbers)
             future = worker.submit("check", tree, number)
-        except (BrokenExecutor, RuntimeError) as error:  # a worker that died (or a closed check): no proof, said as such
+        except (BrokenExecutor, RuntimeError, OSError) as error:  # a worker that died or never started: no proof, said so
             future = Future()
             future.set_exception(error)
             return future
@@ -188,7 +191,7 @@ class FreshCheck:
         try:
             if not self._closed:
                 self._started().submit(job)
-        except (BrokenExecutor, RuntimeError):  # closed meanwhile, or the worker is gone: nothing more to get ready
+        except (BrokenExecutor, RuntimeError, OSError):  # closed meanwhile, or no worker: nothing more to get ready
             pass
 
 

@@ -253,6 +253,10 @@ class CameraProcess:
             self._child.kill()
             self._child.wait()
         self._reader.join(timeout=2)
+        try:
+            self._child.stdout.close()
+        except OSError:
+            pass
 
 
 def _tuples(value: Any) -> Any:

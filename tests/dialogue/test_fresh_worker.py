@@ -76,3 +76,20 @@ def test_a_later_session_takes_the_worker_process_of_an_earlier_one(registry):
         assert (report.outcome, report.ticks, report.collisions) == (here.outcome, here.ticks, here.collisions)
     finally:
         second.close()
+
+
+def test_a_worker_that_cannot_start_gives_no_proof_and_no_traceback(registry, monkeypatch):
+    import dialogue.fresh_worker as fresh_worker
+
+    def refused(*args, **kwargs):
+        raise OSError(24, "Too many open files")
+
+    monkeypatch.setattr(fresh_worker.subprocess, "Popen", refused)
+    tree = files.load(ROOT / "trees" / "pick_inspect_place.yaml", registry)
+    check = FreshCheck(SimWorlds("obstacle", 7), registry)  # a seed no earlier test kept a worker for
+    try:
+        check.warm()  # the session still opens
+        with pytest.raises(OSError):
+            check.start(tree).result(timeout=10)
+    finally:
+        check.close()

@@ -38,8 +38,6 @@ def clause_kind(reader, words: list[str], saved) -> str:
         return "check"
     if failing(words, m) and len(free) <= 1 and not set(words) & {"again", "retry"}:
         return "check"  # "if the grasp does not work," waits for what to do then
-    if not m.conditions and not free and m.actions and said_at:
-        return "position"
     return "content"
 
 

@@ -124,13 +124,7 @@ class WordAutomaton:
         return self.accept in states
 
     def contains(self, words: Sequence[str]) -> bool:
-        states = self.start
-        for word in words:
-            states = self.next_words(states).get(word)
-            if states is None:
-                return False
-        return self.accepts(states)
-
+        return self._accepts_from(self.start, words)
 
     def one_word_away(self, words: Sequence[str]) -> list[tuple[str, ...]]:
         """The sentences that are `words` with one word left out or put in another's place ("remove tap three" ->

@@ -149,12 +149,13 @@ class WhisperTokens:
         return self.tokenizer.decode([i for i in ids if i < self.eot])
 
 
-_FILTERS: dict[int, np.ndarray] = {}
+_FILTERS: dict[tuple[int, int, int], np.ndarray] = {}
 
 
 def mel_filters(n_mels: int, rate: int = 16000, n_fft: int = 400) -> np.ndarray:
     """Slaney-style mel filters, as Whisper (and librosa's defaults) make them."""
-    if n_mels not in _FILTERS:
+    key = (n_mels, rate, n_fft)
+    if key not in _FILTERS:
         fftfreqs = np.fft.rfftfreq(n=n_fft, d=1.0 / rate)
         mels = np.linspace(0.0, 45.245640471924965, n_mels + 2)
         freqs = 200.0 / 3 * mels
@@ -165,8 +166,8 @@ def mel_filters(n_mels: int, rate: int = 16000, n_fft: int = 400) -> np.ndarray:
         lower = -ramps[:-2] / fdiff[:-1, None]
         upper = ramps[2:] / fdiff[1:, None]
         weights = np.maximum(0.0, np.minimum(lower, upper)) * (2.0 / (freqs[2:n_mels + 2] - freqs[:n_mels]))[:, None]
-        _FILTERS[n_mels] = weights.astype(np.float32)
-    return _FILTERS[n_mels]
+        _FILTERS[key] = weights.astype(np.float32)
+    return _FILTERS[key]
 
 
 def log_mel(audio: np.ndarray, n_mels: int = 80, n_fft: int = 400, hop: int = 160) -> np.ndarray:

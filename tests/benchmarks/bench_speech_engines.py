@@ -278,7 +278,7 @@ def main() -> None:
     parser.add_argument("--whisper-steering", choices=("constrained", "rescore", "both"))
     parser.add_argument("--whisper-nearest-always", action="store_true",
                         help="score the nearest sentences even when the constrained decode needed no correction")
-    parser.add_argument("--whisper-corrections", type=int, help="tokens the constrained decode may overrule (default 4)")
+    parser.add_argument("--whisper-corrections", type=int, help="tokens the constrained decode may overrule (default 1)")
     parser.add_argument("--whisper-threads", type=int, help="CTranslate2's intra_threads (default 2)")
     parser.add_argument("--conditions", default="")
     parser.add_argument("--voices", choices=("all", "neural", "espeak"), default="all")

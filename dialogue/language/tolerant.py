@@ -150,7 +150,7 @@ class TolerantReader:
         said = set(words)
         if words in HOLD:
             return True
-        if situation.running and (words and set(words) <= {"no", "nope", "nonono", "noo"} or "".join(words) == "stop" or
+        if situation.running and (words and set(words) <= {"no", "nope", "nonono"} or "".join(words) == "stop" or
                                   any(tuple(words[i:i + len(p)]) == p for p in RUNNING_STOPS for i in range(len(words)))):
             return True  # "no!", "s t o p", "turn it off", "watch out!" while the arm moves
         pairs = any(tuple(words[i:i + len(p)]) == p for p in STOP_PAIRS for i in range(len(words)))

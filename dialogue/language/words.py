@@ -29,7 +29,7 @@ _CONTRACTIONS = {
     "rmv": "remove", "rm": "remove", "mv": "move", "lft": "lift", "stopit": "stop it", "outta": "out of",
     "teh": "the", "adn": "and", "thn": "then", "hte": "the", "taht": "that", "wht": "what", "whatve": "what have",
     "somethings": "something is", "nothings": "nothing is", "whatd": "what did", "whatre": "what are", "goals": "goal is", "grand": "grab", "pos": "position",
-    "gimme": "give me", "thne": "then", "thatll": "that will", "thatd": "that would", "hten": "then", "tehn": "then", "plss": "please", "pleas": "please", "nw": "now", "smth": "something", "sth": "something", "smthg": "something", "obj": "object", "chk": "check", "w": "with", "yr": "your", "nxt": "next",
+    "gimme": "give me", "thne": "then", "thatll": "that will", "thatd": "that would", "hten": "then", "tehn": "then", "plss": "please", "pleas": "please", "noo": "now", "nw": "now", "smth": "something", "sth": "something", "smthg": "something", "obj": "object", "chk": "check", "w": "with", "yr": "your", "nxt": "next",
 }
 # "we're" and "were" look the same once the apostrophe goes; "were" is kept as it is.
 _APOSTROPHES = {"we're": "we are", "it's": "it is", "that's": "that is", "what's": "what is", "let's": "let us",

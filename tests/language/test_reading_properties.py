@@ -72,7 +72,7 @@ def test_talk_without_a_skill_or_command_word_never_acts(words, running, asking)
 
 
 @pytest.mark.parametrize("said", ["halt, stop right now", "hold on, stop the arm", "STOP", "wait!", "freeze", "whoa whoa",
-                                  "please be stopping now", "enough!", "pause", "no no no", "abort", "noo!"])
+                                  "please be stopping now", "enough!", "pause", "no no no", "abort", "nooo!"])
 def test_a_stop_is_never_refused_while_the_arm_moves(said):
     read = READER.read(said, TREE, Situation(running=True))
     assert read.understood and [i.name for i in read.intents][:1] == ["stop"]

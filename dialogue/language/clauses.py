@@ -26,7 +26,7 @@ def clause_kind(reader, words: list[str], saved) -> str:
     m = reader.lexicons.read(words)
     if not m.actions and not m.conditions:
         return "empty"
-    _, said_at, _, anchors = find_position(words, m, set())
+    _, said_at, _, anchors = find_position(words, m)
     free = [k for k in range(len(m.actions)) if k not in anchors]
     if words[0] in ("after", "then", "afterwards", "next") and len(m.actions) == 1 and not _said_done(words):
         return "content"  # "after, take it": the next step

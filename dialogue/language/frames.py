@@ -158,7 +158,7 @@ def _removal(words: list[str], m: Mentions, tree: Tree | None) -> list[Intent] |
     span = _remove_span(words)
     if span is None or set(words) & {"add", "insert", "include", "append"}:
         return None
-    _, _, _, anchors = find_position(words, m, set())
+    _, _, _, anchors = find_position(words, m)
     m = Mentions(words, [f for k, f in enumerate(m.actions) if k not in anchors], m.conditions, m.things)
     rest = words[span[1]:] + words[:span[0]]
     phrase_words = {i for p in _REMOVE for i in range(len(words)) if tuple(words[i:i + len(p)]) == p for i in range(i, i + len(p))}
@@ -192,7 +192,7 @@ def _robust(reader, words: list[str], m: Mentions, tree: Tree | None) -> list[In
 
 
 def _check(reader, words: list[str], m: Mentions, tree: Tree | None, situation) -> list[Intent] | None:
-    at, _, start_said, anchors = find_position(words, m, set())
+    at, _, start_said, anchors = find_position(words, m)
     in_conditions = {i for f in m.conditions for i in range(f.start, f.end)}
     actions_said = [(k, f) for k, f in enumerate(m.actions)
                     if k not in anchors and words[f.start] not in CHECK_HEADS and f.start not in in_conditions]
@@ -234,8 +234,8 @@ def _move(reader, words: list[str], m: Mentions, tree: Tree | None) -> list[Inte
     if swap and len(numbers) == 2 and all(steps.get(n) for n in numbers):
         low, high = sorted(numbers)
         return [{"intent": "move", "target": {"step": high}, "at": {"before": steps[low]}}]
-    explicit, _, _, _ = find_position(words, m, set())
-    nudge = None if explicit and not find_phrase(words, [("by",)]) else _nudge(words, numbers, existing, steps)
+    at, said_at, start_said, anchors = find_position(words, m)
+    nudge = None if at and not find_phrase(words, [("by",)]) else _nudge(words, numbers, existing, steps)
     if nudge is not None:
         return nudge
     if swap and len(existing) >= 2:
@@ -243,7 +243,6 @@ def _move(reader, words: list[str], m: Mentions, tree: Tree | None) -> list[Inte
         order = {s: n for n, s, _ in top_steps(tree)}
         side = "after" if order.get(a.what, 0) < order.get(b.what, 0) else "before"
         return [{"intent": "move", "target": {"name": a.what}, "at": {side: b.what}}]
-    at, said_at, start_said, anchors = find_position(words, m, set())
     if not said_at:
         return None
     movers = [f for k, f in existing if k not in anchors]
@@ -306,7 +305,7 @@ def _nudge(words: list[str], numbers: list[int], existing, steps: dict) -> list[
 
 
 def _add(reader, words: list[str], m: Mentions, tree: Tree | None, before: list[Intent]) -> list[Intent] | None:
-    at, said_at, start_said, anchors = find_position(words, m, set())
+    at, said_at, start_said, anchors = find_position(words, m)
     said_while = words.index("while") if "while" in words else len(words)
     # "it can't reach because of the box": what it failed to do, not a step to add
     anchors = anchors | {k for k, f in enumerate(m.actions) if set(words[max(0, f.start - 3):f.start]) & {"not", "never", "unable"}}

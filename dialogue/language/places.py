@@ -77,7 +77,7 @@ def needed_by(reader, condition: str, tree: Tree | None) -> str | None:
 # -- positions -------------------------------------------------------------------------------
 
 
-def find_position(words: list[str], m: Mentions, used: set[int]) -> tuple[Intent | None, bool, bool, set[int]]:
+def find_position(words: list[str], m: Mentions) -> tuple[Intent | None, bool, bool, set[int]]:
     """(at, said at all, said "first", indexes of action mentions that only anchor the position)."""
     anchors: set[int] = set()
 

@@ -36,7 +36,7 @@ class Asking:
         self.observer.replied(turn.replies)
         return turn
 
-    def _not_understood(self, parsed: Understood, turn: Turn, said: str = "") -> None:
+    def _not_understood(self, parsed: Understood, turn: Turn) -> None:
         words = Said(turn.said, turn.heard)
         if parsed.pending:  # a reading outside the grammar: read back, done only on "yes"
             pending = tuple(i for i in parsed.pending if not is_answer(i))  # "no, step 4": the corrected edit

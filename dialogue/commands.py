@@ -109,8 +109,10 @@ def apply_edits(tree: Tree, intents: list[said.Intent], phrase: Phrase) -> Appli
     A goal the task already has is left as it is and said so; a phrase that then changes nothing is refused
     with "Nothing changed" (the core's "The task is already done when ..." read as if the task were done)."""
     messages: list[str] = []
-    already = [i.condition for i in intents if _goal_already(tree, i)]
-    intents = [i for i in intents if not _goal_already(tree, i)]
+    already, rest = [], []
+    for intent in intents:
+        (already if _goal_already(tree, intent) else rest).append(intent)
+    already, intents = [i.condition for i in already], rest
     goal = " and ".join(f"'{phrase.registry.name(c)}'" for c in already)
     if already and not intents:
         raise EditError(f"Nothing changed: the task's goal is already {goal}.")

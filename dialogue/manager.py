@@ -48,8 +48,7 @@ from .errors import LanguageError
 from .language.intents import Execute, Export, Help, Intent, ListSkills, Load, New, No, Redo, ResetScene, Save, Show
 from .language.intents import History as AskHistory
 from .language.intents import Stop, Undo, Yes, is_answer, is_edit
-from .language.reading import Reader, Situation
-from .language.understanding import Understanding
+from .language.reading import Situation
 from .asking import Asking
 from .observer import SessionObserver
 from .replies import ANSWERS, draw, export_reply, history_replies, skills_reply, tree_summary
@@ -91,8 +90,7 @@ class DialogueManager(Asking, TreeFiles):
         self.history = History.recover(journal, start or new_tree("new task"))
         if start is not None and self.restored == 0 and self.history.current != start and not journal.read_only:
             self.history.commit(start, "start", {"change": "start"})
-        self.understanding = Understanding(registry, self.store.names())
-        self.reader = Reader(registry, self.store.names(), self.store)
+        self._know_saved_names()
         self.state = State.EDITING
         self._question: Question | None = None  # set exactly while ASKING
         self._failure: Failure | None = None  # set while TEACHING (and kept while a question is asked then)
@@ -207,7 +205,7 @@ class DialogueManager(Asking, TreeFiles):
                 turn.replies.append("OK, I left it as it was.")
             return
         if not parsed.understood:
-            self._not_understood(parsed, turn, said)
+            self._not_understood(parsed, turn)
             return
         turn.intents = parsed.intents
         self._act(parsed.intents, turn, Said(said, turn.heard))

@@ -25,6 +25,12 @@ __all__ = ["TreeFiles"]
 class TreeFiles:
     """New, save and load, for `DialogueManager`."""
 
+    def _know_saved_names(self) -> None:
+        """The grammar and the tolerant reading rebuilt with the store's names (one scan of the store)."""
+        names = self.store.names()
+        self.understanding = Understanding(self.registry, names)
+        self.reader = Reader(self.registry, names, self.store)
+
     def _unsaved_guard(self, what: str, then: Callable[[Turn], None], turn: Turn) -> None:
         if self.unsaved and self.tree.tbtn > new_tree().tbtn:
             self._ask(f"The tree has changes that are not saved. {what} anyway?", then, turn)
@@ -49,8 +55,7 @@ class TreeFiles:
         def save(t: Turn) -> None:
             path = self.store.save(self.tree, name, replace=True)
             self.saved_as, self.unsaved = name, False
-            self.understanding = Understanding(self.registry, self.store.names())  # the new name can be said
-            self.reader = Reader(self.registry, self.store.names(), self.store)
+            self._know_saved_names()  # the new name can be said
             t.replies.append(f"Saved as '{name}' ({path}).")
 
         def replace_asked(t: Turn) -> None:

@@ -28,15 +28,13 @@ LEGEND = {
 }
 
 
-def tree_rows(tree: Tree, registry: SkillRegistry | None, statuses: Mapping[str, str] | None = None,
-              outcome: str | None = None) -> list[dict[str, Any]]:
-    """The tree as the page lists it: one row per node, in reading order, with its depth.
+def tree_rows(tree: Tree, registry: SkillRegistry | None) -> list[dict[str, Any]]:
+    """The tree as the page lists it: one row per node, in reading order, with its depth and label.
 
-    Statuses are shown as the pictures show them (`btuf.pictures.shown_statuses`):
+    Each snapshot adds the statuses as the pictures show them (`btuf.pictures.shown_statuses`):
     the root by the run's outcome, steps halted by a goal that came true as done.
     """
     names = addresses(tree)
-    statuses = shown_statuses(tree, statuses, outcome or None)
     rows: list[dict[str, Any]] = []
 
     def visit(node: Node, depth: int) -> None:
@@ -45,7 +43,6 @@ def tree_rows(tree: Tree, registry: SkillRegistry | None, statuses: Mapping[str,
             "depth": depth,
             "kind": node.kind.value,
             "label": node_label(node, names.get(node.id), registry),
-            "status": statuses.get(node.id, ""),
         })
         for child in node.children:
             visit(child, depth + 1)
@@ -166,10 +163,14 @@ class LiveState:
     def encoded(self) -> tuple[int, bytes]:
         """(version, the snapshot as JSON bytes), encoded once however many streams ask."""
         with self._changed:
-            if self._encoded is None or self._encoded[0] != self._version:
-                snapshot = self.snapshot()
-                self._encoded = (snapshot.version, json.dumps(snapshot.data, separators=(",", ":")).encode())
-            return self._encoded
+            if self._encoded is not None and self._encoded[0] == self._version:
+                return self._encoded
+            snapshot = self.snapshot()
+        data = json.dumps(snapshot.data, separators=(",", ":")).encode()  # outside the lock each tick takes
+        with self._changed:
+            if self._encoded is None or self._encoded[0] < snapshot.version:
+                self._encoded = (snapshot.version, data)
+        return snapshot.version, data
 
     def wait(self, after: int, timeout: float) -> int:
         """Block until the version passes `after` (or `timeout`, or close); the version then."""

@@ -165,7 +165,8 @@ class Understanding:
         return self.grammar.sentences()
 
     @cached_property
-    def _snap_index(self) -> SnapIndex:
+    def snap_index(self) -> SnapIndex:
+        """The sentences indexed once for snapping (typed and heard alike)."""
         return SnapIndex(self.sentences)
 
     def parse(self, text: str, tree: Tree | None = None) -> Understood:
@@ -236,7 +237,7 @@ class Understanding:
 
     def _snap(self, said: str, tree: Tree | None, failure: ParseFailure) -> Understood:
         """The closest sentences of the grammar to a line that does not parse."""
-        matches = self._snap_index.closest(said, SUGGEST_SENTENCE, limit=3)
+        matches = self.snap_index.closest(said, SUGGEST_SENTENCE, limit=3)
         suggestions = [m.text for m in matches]
         if matches and matches[0].score >= ASK_SENTENCE:
             best = matches[0]

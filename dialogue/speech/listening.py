@@ -81,7 +81,7 @@ def decide(hypothesis: Hypothesis, understanding: Understanding, tree: Tree | No
         text, snapped = parsed.text, parsed.confidence
         parsed = understanding.parse(text, tree)
     if not parsed.understood:
-        best = snap(hypothesis.text, understanding.sentences, t.snap)  # the typed side's snapper, at speech's cut-off
+        best = snap(hypothesis.text, understanding.snap_index, t.snap)  # the typed side's snapper, at speech's cut-off
         if best is None:
             return Heard(hypothesis.text, hypothesis.text, 0.0, "repeat", parsed)
         text, snapped = best.text, best.confidence

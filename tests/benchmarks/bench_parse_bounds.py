@@ -29,8 +29,8 @@ CASES = {
     "grammar: ' and then add the grasp object step' x1000 (was a RecursionError)":
         lambda u: u.grammar.parse(_tokens("add reach object" + " and then add the grasp object step" * 1000)),
     "parse: 10 KB line (refused past 500 characters)": lambda u: u.parse(TEN_KB),
-    "snap: 10 KB line to the grammar's sentences": lambda u: u._snap_index.closest(TEN_KB, 55),
-    "snap: 1,000 short lines": lambda u: [u._snap_index.closest(line, 55) for line in _short_lines(u, 1000)],
+    "snap: 10 KB line to the grammar's sentences": lambda u: u.snap_index.closest(TEN_KB, 55),
+    "snap: 1,000 short lines": lambda u: [u.snap_index.closest(line, 55) for line in _short_lines(u, 1000)],
     "parse: 1,000 fuzz lines (as the slow test's)": lambda u: [u.parse(line) for line in _fuzz(u, 1000)],
 }
 
@@ -58,7 +58,7 @@ def worker(case: str) -> None:
 
     understanding = Understanding(load_registry(plugins=False), [])
     understanding.parse("add reach object")  # the grammar and its sentences built, as in a session
-    understanding._snap_index
+    understanding.snap_index
     ready = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     started = time.process_time()
     CASES[case](understanding)

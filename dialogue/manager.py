@@ -51,7 +51,7 @@ from .language.intents import Stop, Undo, Yes, is_answer, is_edit
 from .language.reading import Situation
 from .asking import Asking
 from .observer import SessionObserver
-from .replies import ANSWERS, draw, export_reply, history_replies, skills_reply, tree_summary
+from .replies import ANSWERS, draw, export_path, export_reply, history_replies, skills_reply, tree_summary
 from .runs import Scene, outcome_reply, step_to_teach_before
 from .tree_files import TreeFiles
 from .turns import Failure, Question, Said, State, Turn
@@ -257,7 +257,10 @@ class DialogueManager(Asking, TreeFiles):
         self._show(turn)
 
     def _export(self, intent: Export, turn: Turn) -> None:
-        turn.replies.append(export_reply(self.tree, self.registry, self.session_dir))
+        # Through the session, so the file is recorded as BTUF's and a read-only session writes none (it says so).
+        where = (self.session.file(export_path(self.tree)) if self.session is not None
+                 else self.session_dir / export_path(self.tree))
+        turn.replies.append(export_reply(self.tree, self.registry, where))
 
     def _show_tree(self, intent: Show, turn: Turn) -> None:
         self._show(turn, say=True)

@@ -49,9 +49,13 @@ def history_replies(records: list[dict[str, Any]], registry: SkillRegistry, last
     return replies
 
 
-def export_reply(tree: Tree, registry: SkillRegistry, session_dir: Path) -> str:
-    """Write `tree` as BehaviorTree.CPP XML in the session's export folder, and say where."""
-    path = session_dir / "export" / f"{tree_id(tree.name)}.xml"
+def export_path(tree: Tree) -> str:
+    """Where in the session folder a tree's export goes."""
+    return f"export/{tree_id(tree.name)}.xml"
+
+
+def export_reply(tree: Tree, registry: SkillRegistry, path: Path) -> str:
+    """Write `tree` as BehaviorTree.CPP XML at `path` (in the session's export folder), and say where."""
     write_regular_file(path, to_xml(tree, registry).encode("utf-8"))
     return f"Exported the tree as BehaviorTree.CPP XML, which Groot2 opens: {path}."
 

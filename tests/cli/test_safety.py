@@ -291,3 +291,15 @@ def test_check_warns_about_no_steps_and_a_goal_already_met(tmp_path, registry):
     base = btuf("check", met, "--json")
     assert base.returncode == 0 and "already holds at the start" in json.loads(base.stdout)["warnings"][0]
     assert json.loads(btuf("check", met, "--json", "--scenario", "obstacle").stdout)["warnings"] == []
+
+
+def test_a_read_only_look_exports_nothing(tmp_path):
+    store = tmp_path / "store"
+    made = subprocess.run([*BTUF, "chat", "--quiet", "--store", str(store), "--session", "tuesday"],
+                          input="add reach object\nquit\n", capture_output=True, text=True, timeout=120)
+    assert made.returncode == 0, made.stderr
+    look = subprocess.run([*BTUF, "chat", "--quiet", "--store", str(store), "--session", "tuesday", "--read-only"],
+                          input="export the tree\nquit\n", capture_output=True, text=True, timeout=120)
+    assert look.returncode == 0, look.stderr
+    assert "read-only" in look.stdout and "Exported" not in look.stdout and "Traceback" not in look.stderr
+    assert not (store / "sessions" / "tuesday" / "export").exists()
